@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.22)
+project(beckon VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(BECKON_WERROR "Treat warnings as errors" ON)
+option(BECKON_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BECKON_BUILD_TESTS "Build the tests" ON)
+option(BECKON_BUILD_BENCH "Build the benchmarks" ON)
+
+include(GNUInstallDirs)
+# Build tree mirrors the install tree so the host finds plugins the same way in both:
+# <prefix>/bin/beckon looks in <prefix>/lib/beckon/plugins.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(BECKON_PLUGIN_SUBDIR lib/beckon/plugins)
+set(BECKON_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/${BECKON_PLUGIN_SUBDIR})
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/../../${CMAKE_INSTALL_LIBDIR};$ORIGIN/../lib;$ORIGIN/../..")
+set(CMAKE_BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
+
+set(BECKON_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+if(BECKON_WERROR)
+  list(APPEND BECKON_WARNINGS -Werror)
+endif()
+if(BECKON_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(CycloneDDS REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+if(BECKON_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+add_subdirectory(sdk)
+add_subdirectory(sdk/conformance)
+add_subdirectory(core)
+add_subdirectory(plugins)
+
+if(BECKON_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(BECKON_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+install(EXPORT beckonTargets NAMESPACE beckon:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/beckon)

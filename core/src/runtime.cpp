@@ -1,0 +1,731 @@
+#include "beckon/host/runtime.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <future>
+#include <iomanip>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "beckon/msgs.hpp"
+
+namespace beckon::host {
+namespace {
+
+std::atomic<bool> g_signal{false};
+extern "C" void on_signal(int) { g_signal = true; }
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+const char* level_name(beckon_log_level level) {
+  switch (level) {
+    case BECKON_LOG_DEBUG: return "DEBUG";
+    case BECKON_LOG_INFO: return "INFO ";
+    case BECKON_LOG_WARN: return "WARN ";
+    case BECKON_LOG_ERROR: return "ERROR";
+  }
+  return "?";
+}
+
+constexpr double kCommandLifespanS = 1.0;  // stale commands are dropped, never executed late
+constexpr std::int64_t kHeartbeatNs = 1'000'000'000;
+
+}  // namespace
+
+QosPtr make_qos(beckon_qos_class qos_class, const QosOverride* o) {
+  QosPtr q(dds_create_qos());
+  bool reliable = qos_class != BECKON_QOS_SENSOR;
+  bool transient_local = qos_class == BECKON_QOS_STATE;
+  int depth = qos_class == BECKON_QOS_COMMAND ? 10 : qos_class == BECKON_QOS_SENSOR ? 5 : 1;
+  double lifespan_s = qos_class == BECKON_QOS_COMMAND ? kCommandLifespanS : 0.0;
+  if (o) {
+    if (o->reliable) reliable = *o->reliable;
+    if (o->transient_local) transient_local = *o->transient_local;
+    if (o->depth) depth = *o->depth;
+    if (o->lifespan_ms) lifespan_s = *o->lifespan_ms / 1000.0;
+  }
+  if (reliable)
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  else
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(q.get(), transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, depth);
+  if (lifespan_s > 0) dds_qset_lifespan(q.get(), static_cast<dds_duration_t>(lifespan_s * 1e9));
+  return q;
+}
+
+// ---------------------------------------------------------------------------------------------
+Clock::Clock(ClockMode mode) : mode_(mode), start_mono_(steady_ns()) {}
+
+std::int64_t Clock::now_ns() const {
+  if (mode_ == ClockMode::replay) return replay_ns_.load();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::int64_t Clock::monotonic_ns() const {
+  return mode_ == ClockMode::replay ? replay_ns_.load() : steady_ns();
+}
+
+void Clock::advance_to(std::int64_t t) {
+  if (t > replay_ns_.load()) replay_ns_ = t;
+}
+
+double Clock::elapsed_s() const {
+  return mode_ == ClockMode::replay ? replay_ns_.load() * 1e-9 : (steady_ns() - start_mono_) * 1e-9;
+}
+
+// ---------------------------------------------------------------------------------------------
+Instance::Instance(const ResolvedInstance& config, Runtime& runtime) : config_(config), runtime_(runtime) {
+  for (const auto& [key, value] : config_.params) param_text_[key] = value.dump();
+  for (const ResolvedPort& p : config_.ports) {
+    topic_of_port_[p.port] = p.topic;
+    qos_of_port_[p.port] = make_qos(p.qos_class, runtime_.qos_override(p.topic));
+  }
+  api_.size = sizeof(beckon_host_api);
+  api_.ctx = this;
+  api_.participant = runtime_.participant();
+  api_.instance_name = config_.name.c_str();
+  api_.param = &api_param;
+  api_.topic_name = &api_topic_name;
+  api_.topic_qos = &api_topic_qos;
+  api_.now_ns = &api_now_ns;
+  api_.log = &api_log;
+  api_.add_timer = &api_add_timer;
+  api_.cancel_timer = &api_cancel_timer;
+  api_.add_reader = &api_add_reader;
+  api_.remove_reader = &api_remove_reader;
+  api_.post = &api_post;
+  api_.reject_sample = &api_reject_sample;
+  api_.input_finished = &api_input_finished;
+  waitset_ = Entity(dds_create_waitset(runtime_.participant()));
+  guard_ = Entity(dds_create_guardcondition(runtime_.participant()));
+  dds_waitset_attach(waitset_.get(), guard_.get(), 0);
+}
+
+Instance::~Instance() {
+  stop_thread();
+  destroy_object();
+}
+
+InstanceStatus Instance::status() const {
+  std::lock_guard lock(task_mutex_);
+  return InstanceStatus{config_.name, config_.plugin, state_.load(), last_error_, rejected_.load()};
+}
+
+bool Instance::create_object() {
+  char err[512] = "";
+  try {
+    object_ = config_.type.desc->create(&api_, err, sizeof err);
+  } catch (...) {  // a plugin not built with the SDK may still throw through the C boundary
+    std::snprintf(err, sizeof err, "create threw an exception");
+    object_ = nullptr;
+  }
+  if (!object_) {
+    {
+      std::lock_guard lock(task_mutex_);
+      last_error_ = std::string("could not create: ") + (*err ? err : "no reason given");
+    }
+    runtime_.log(config_.name, BECKON_LOG_ERROR, "could not create: " + std::string(*err ? err : "no reason given"));
+    return false;
+  }
+  return true;
+}
+
+void Instance::destroy_object() {
+  if (!object_) return;
+  for (Reader& r : readers_) {
+    if (!r.removed) dds_delete(r.condition);
+  }
+  readers_.clear();
+  timers_.clear();
+  try {
+    config_.type.desc->destroy(object_);
+  } catch (...) {
+    runtime_.log(config_.name, BECKON_LOG_ERROR, "destroy threw an exception");
+  }
+  object_ = nullptr;
+}
+
+void Instance::set_state(State s) {
+  const State old = state_.exchange(s);
+  if (old == State::active && s != State::active) attach_readers(false);
+  if (s == State::active && old != State::active) attach_readers(true);
+  runtime_.report_health(*this);
+}
+
+void Instance::attach_readers(bool attach) {
+  for (const Reader& r : readers_) {
+    if (r.removed) continue;
+    if (attach)
+      dds_waitset_attach(waitset_.get(), r.condition, static_cast<dds_attach_t>(r.reader));
+    else
+      dds_waitset_detach(waitset_.get(), r.condition);
+  }
+}
+
+Outcome Instance::transition(Transition t) {
+  Outcome result = Outcome::failure;
+  run_on_executor([&] { result = transition_here(t); });
+  return result;
+}
+
+Outcome Instance::transition_here(Transition t) {
+  const State from = state_;
+  if (!allowed(from, t)) {
+    runtime_.log(config_.name, BECKON_LOG_WARN,
+                 "transition " + std::string(to_string(t)) + " not allowed from " + std::string(to_string(from)));
+    return Outcome::failure;
+  }
+  if (t == Transition::configure && !object_ && !create_object()) {
+    set_state(State::unconfigured);
+    return Outcome::error;
+  }
+  if (!object_) {  // e.g. shutdown of an instance that never got created
+    set_state(after(from, t, Outcome::success));
+    return Outcome::success;
+  }
+  char err[1024] = "";
+  int rc = BECKON_ERROR;
+  try {
+    rc = config_.type.desc->transition(object_, to_abi(t), err, sizeof err);
+  } catch (...) {
+    std::snprintf(err, sizeof err, "exception escaped the plugin's transition function");
+  }
+  const Outcome outcome = rc == BECKON_OK ? Outcome::success : rc == BECKON_FAILURE ? Outcome::failure : Outcome::error;
+  if (outcome == Outcome::failure && *err)
+    runtime_.log(config_.name, BECKON_LOG_WARN, std::string(to_string(t)) + " refused: " + err);
+  if (outcome == Outcome::error) {
+    fail(std::string(to_string(t)) + " failed: " + (*err ? err : "no reason given"));
+    return Outcome::error;
+  }
+  set_state(after(from, t, outcome));
+  return outcome;
+}
+
+void Instance::fail(const std::string& message) {
+  {
+    std::lock_guard lock(task_mutex_);
+    last_error_ = message;
+  }
+  runtime_.log(config_.name, BECKON_LOG_ERROR, message + " -> error processing");
+  attach_readers(false);
+  state_ = State::unconfigured;  // temporarily; final state set below
+  char err[512] = "";
+  int rc = BECKON_ERROR;
+  if (object_) {
+    try {
+      rc = config_.type.desc->transition(object_, BECKON_TRANSITION_ERROR, err, sizeof err);
+    } catch (...) {
+      rc = BECKON_ERROR;
+    }
+  }
+  const State s = after_error_processing(rc == BECKON_OK ? Outcome::success : Outcome::failure);
+  if (s == State::finalized) runtime_.log(config_.name, BECKON_LOG_ERROR, "error processing failed; instance finalized");
+  readers_.erase(std::remove_if(readers_.begin(), readers_.end(), [](const Reader& r) { return r.removed; }),
+                 readers_.end());
+  state_ = s;
+  runtime_.report_health(*this);
+}
+
+void Instance::run_on_executor(const std::function<void()>& fn) {
+  if (!thread_.joinable() || std::this_thread::get_id() == thread_.get_id()) {
+    fn();
+    return;
+  }
+  std::promise<void> done;
+  {
+    std::lock_guard lock(task_mutex_);
+    control_.push_back([&] {
+      fn();
+      done.set_value();
+    });
+  }
+  dds_set_guardcondition(guard_.get(), true);
+  done.get_future().wait();
+}
+
+bool Instance::dispatch_reader(Reader& r) {
+  if (r.removed) return false;
+  char err[1024] = "";
+  int n = -1;
+  try {
+    n = r.cb(r.user, err, sizeof err);
+  } catch (...) {
+    std::snprintf(err, sizeof err, "exception escaped a reader callback");
+  }
+  if (n < 0) {
+    fail(*err ? err : "reader callback failed");
+    return true;
+  }
+  return n > 0;
+}
+
+bool Instance::fire_due_timers() {
+  const std::int64_t now = runtime_.clock().monotonic_ns();
+  std::vector<std::uint64_t> due;
+  for (const auto& [id, t] : timers_)
+    if (t.deadline <= now) due.push_back(id);
+  // Earliest first; equal deadlines by creation order, so replay is deterministic.
+  std::sort(due.begin(), due.end(), [&](std::uint64_t a, std::uint64_t b) {
+    return std::pair(timers_.at(a).deadline, a) < std::pair(timers_.at(b).deadline, b);
+  });
+  bool ran = false;
+  for (const std::uint64_t id : due) {
+    if (state_ != State::active) break;
+    auto it = timers_.find(id);
+    if (it == timers_.end()) continue;  // cancelled by an earlier callback
+    Timer t = it->second;
+    if (t.one_shot)
+      timers_.erase(it);
+    else
+      it->second.deadline = std::max(t.deadline + t.period, now - t.period);  // no burst after a stall
+    char err[1024] = "";
+    int rc = -1;
+    try {
+      rc = t.cb(t.user, err, sizeof err);
+    } catch (...) {
+      std::snprintf(err, sizeof err, "exception escaped a timer callback");
+    }
+    ran = true;
+    if (rc < 0) {
+      fail(*err ? err : "timer callback failed");
+      break;
+    }
+  }
+  return ran;
+}
+
+bool Instance::run_tasks() {
+  std::deque<std::function<void()>> control;
+  std::deque<std::pair<beckon_callback, void*>> posted;
+  {
+    std::lock_guard lock(task_mutex_);
+    control.swap(control_);
+    if (state_ == State::active || state_ == State::inactive) posted.swap(posted_);
+  }
+  for (auto& task : control) task();
+  for (const auto& [cb, user] : posted) {
+    char err[1024] = "";
+    int rc = -1;
+    try {
+      rc = cb(user, err, sizeof err);
+    } catch (...) {
+      std::snprintf(err, sizeof err, "exception escaped a posted callback");
+    }
+    if (rc < 0) {
+      fail(*err ? err : "posted callback failed");
+      break;
+    }
+  }
+  return !control.empty() || !posted.empty();
+}
+
+bool Instance::poll() {
+  bool progressed = run_tasks();
+  if (state_ == State::active) {
+    for (std::size_t i = 0; i < readers_.size() && state_ == State::active; ++i)
+      progressed |= dispatch_reader(readers_[i]);
+  }
+  if (state_ == State::active) progressed |= fire_due_timers();
+  return progressed;
+}
+
+std::optional<std::int64_t> Instance::next_deadline() const {
+  std::optional<std::int64_t> next;
+  if (state_ != State::active) return next;
+  for (const auto& [id, t] : timers_)
+    if (!next || t.deadline < *next) next = t.deadline;
+  return next;
+}
+
+void Instance::start_thread() {
+  if (thread_.joinable()) return;
+  stopping_ = false;
+  thread_ = std::thread([this] { loop(); });
+}
+
+void Instance::stop_thread() {
+  if (!thread_.joinable()) return;
+  stopping_ = true;
+  dds_set_guardcondition(guard_.get(), true);
+  thread_.join();
+}
+
+void Instance::loop() {
+  constexpr std::size_t kMaxTriggered = 64;
+  dds_attach_t triggered[kMaxTriggered];
+  while (!stopping_) {
+    dds_duration_t timeout = DDS_MSECS(500);
+    if (const auto next = next_deadline()) {
+      const std::int64_t wait = *next - runtime_.clock().monotonic_ns();
+      timeout = std::clamp<std::int64_t>(wait, 0, timeout);
+    }
+    const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered, kMaxTriggered, timeout);
+    bool guard = false;
+    dds_take_guardcondition(guard_.get(), &guard);
+    run_tasks();
+    for (dds_return_t i = 0; i < n && state_ == State::active; ++i) {
+      if (triggered[i] == 0) continue;
+      const auto reader = static_cast<dds_entity_t>(triggered[i]);
+      for (std::size_t j = 0; j < readers_.size(); ++j)
+        if (readers_[j].reader == reader) dispatch_reader(readers_[j]);
+    }
+    if (state_ == State::active) fire_due_timers();
+    readers_.erase(std::remove_if(readers_.begin(), readers_.end(), [](const Reader& r) { return r.removed; }),
+                   readers_.end());
+  }
+}
+
+// --- host api ----------------------------------------------------------------------------------
+const char* Instance::api_param(void* ctx, const char* name) {
+  auto* self = static_cast<Instance*>(ctx);
+  auto it = self->param_text_.find(name ? name : "");
+  return it == self->param_text_.end() ? nullptr : it->second.c_str();
+}
+
+const char* Instance::api_topic_name(void* ctx, const char* port) {
+  auto* self = static_cast<Instance*>(ctx);
+  auto it = self->topic_of_port_.find(port ? port : "");
+  return it == self->topic_of_port_.end() ? nullptr : it->second.c_str();
+}
+
+const void* Instance::api_topic_qos(void* ctx, const char* port) {
+  auto* self = static_cast<Instance*>(ctx);
+  auto it = self->qos_of_port_.find(port ? port : "");
+  return it == self->qos_of_port_.end() ? nullptr : it->second.get();
+}
+
+std::int64_t Instance::api_now_ns(void* ctx) { return static_cast<Instance*>(ctx)->runtime_.clock().now_ns(); }
+
+void Instance::api_log(void* ctx, beckon_log_level level, const char* message) {
+  auto* self = static_cast<Instance*>(ctx);
+  self->runtime_.log(self->config_.name, level, message ? message : "");
+}
+
+std::uint64_t Instance::api_add_timer(void* ctx, std::int64_t period_ns, int one_shot, beckon_callback cb, void* user) {
+  auto* self = static_cast<Instance*>(ctx);
+  const std::int64_t period = std::max<std::int64_t>(period_ns, 1000);  // >= 1 us: no spinning
+  const std::uint64_t id = self->next_timer_id_++;
+  self->timers_[id] = Timer{period, one_shot != 0, self->runtime_.clock().monotonic_ns() + period, cb, user};
+  if (self->thread_.joinable()) dds_set_guardcondition(self->guard_.get(), true);  // re-evaluate the wait
+  return id;
+}
+
+void Instance::api_cancel_timer(void* ctx, std::uint64_t id) { static_cast<Instance*>(ctx)->timers_.erase(id); }
+
+int Instance::api_add_reader(void* ctx, std::int32_t reader, beckon_callback cb, void* user) {
+  auto* self = static_cast<Instance*>(ctx);
+  const dds_entity_t cond = dds_create_readcondition(reader, DDS_ANY_STATE);
+  if (cond < 0) return -1;
+  self->readers_.push_back(Reader{reader, cond, cb, user, false});
+  if (self->state_ == State::active)
+    dds_waitset_attach(self->waitset_.get(), cond, static_cast<dds_attach_t>(reader));
+  return 0;
+}
+
+void Instance::api_remove_reader(void* ctx, std::int32_t reader) {
+  auto* self = static_cast<Instance*>(ctx);
+  for (Reader& r : self->readers_) {
+    if (r.reader != reader || r.removed) continue;
+    dds_waitset_detach(self->waitset_.get(), r.condition);
+    dds_delete(r.condition);
+    r.removed = true;  // erased after the current dispatch loop, never while iterating
+  }
+}
+
+void Instance::api_post(void* ctx, beckon_callback cb, void* user) {
+  auto* self = static_cast<Instance*>(ctx);
+  {
+    std::lock_guard lock(self->task_mutex_);
+    self->posted_.emplace_back(cb, user);
+  }
+  dds_set_guardcondition(self->guard_.get(), true);
+  self->runtime_.wake();
+}
+
+void Instance::api_reject_sample(void* ctx, const char* port, const char* why) {
+  auto* self = static_cast<Instance*>(ctx);
+  const std::uint32_t n = ++self->rejected_;
+  // Log the first few and then every hundredth, so a flood cannot drown the log.
+  if (n <= 5 || n % 100 == 0)
+    self->runtime_.log(self->config_.name, BECKON_LOG_WARN,
+                       "rejected a sample on port '" + std::string(port ? port : "?") + "': " + (why ? why : "") +
+                           " (" + std::to_string(n) + " rejected so far)");
+  self->runtime_.report_health(*self);
+}
+
+void Instance::api_input_finished(void* ctx) {
+  auto* self = static_cast<Instance*>(ctx);
+  self->runtime_.input_finished(self->config_.name);
+}
+
+// ---------------------------------------------------------------------------------------------
+Runtime::Runtime(Deployment deployment, Options options)
+    : deployment_(std::move(deployment)), options_(std::move(options)), clock_(deployment_.clock) {
+  participant_ = Entity(dds_create_participant(static_cast<dds_domainid_t>(deployment_.domain), nullptr, nullptr));
+  if (participant_.get() < 0)
+    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(deployment_.domain) +
+                             ": " + dds_strretcode(participant_.get()));
+  if (options_.publish_health) {
+    health_topic_ = Entity(dds_create_topic(participant_.get(), &beckon_msg_Health_desc, kHealthTopic, nullptr, nullptr));
+    const QosPtr q = make_qos(BECKON_QOS_STATE);
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);  // per instance (the topic is keyed)
+    health_writer_ = Entity(dds_create_writer(participant_.get(), health_topic_.get(), q.get(), nullptr));
+  }
+  if (!options_.bus_log.empty()) {
+    bus_log_.open(options_.bus_log, std::ios::trunc);
+    if (!bus_log_) throw std::runtime_error("cannot write bus log '" + options_.bus_log + "'");
+    std::set<std::pair<std::string, std::string>> topics;
+    for (const ResolvedInstance& inst : deployment_.instances)
+      for (const ResolvedPort& p : inst.ports) topics.emplace(p.topic, p.type_name);
+    if (options_.publish_health) topics.emplace(kHealthTopic, "beckon::msg::Health");
+    for (const auto& [name, type_name] : topics) {
+      const TypeSupport* type = find_type(type_name);
+      if (!type) continue;
+      LogTopic lt{name, type, Entity(dds_create_topic(participant_.get(), type->descriptor, name.c_str(), nullptr, nullptr)), {}};
+      // Best effort and volatile match every writer; the deep history keeps bursts.
+      QosPtr q(dds_create_qos());
+      dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 10000);
+      lt.reader = Entity(dds_create_reader(participant_.get(), lt.topic.get(), q.get(), nullptr));
+      log_topics_.push_back(std::move(lt));
+    }
+  }
+  for (const ResolvedInstance& inst : deployment_.instances)
+    instances_.push_back(std::make_unique<Instance>(inst, *this));
+}
+
+Runtime::~Runtime() {
+  stop();
+  instances_.clear();  // objects destroyed before their libraries (held by the deployment) go
+}
+
+void Runtime::install_signal_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+const QosOverride* Runtime::qos_override(const std::string& topic) const {
+  auto it = deployment_.qos.find(topic);
+  return it == deployment_.qos.end() ? nullptr : &it->second;
+}
+
+void Runtime::log(const std::string& who, beckon_log_level level, const std::string& message) {
+  if (level < options_.log_level) return;
+  std::ostringstream line;
+  line << "[" << std::fixed << std::setprecision(3) << std::setw(9) << clock_.elapsed_s() << "] "
+       << level_name(level) << " " << who << ": " << message << "\n";
+  std::lock_guard lock(log_mutex_);
+  std::ostream& os = level >= BECKON_LOG_WARN ? std::cerr : std::cout;
+  os << line.str() << std::flush;
+}
+
+void Runtime::report_health(const Instance& instance) {
+  if (!options_.publish_health) return;
+  const InstanceStatus s = instance.status();
+  std::lock_guard lock(health_mutex_);
+  Sample<beckon_msg_Health> h;
+  set_stamp(h->header, clock_.now_ns(), "");
+  assign(h->instance, s.name);
+  assign(h->plugin, s.plugin);
+  assign(h->state, to_string(s.state));
+  assign(h->error, s.error);
+  h->rejected = s.rejected;
+  h->heartbeat = heartbeats_[s.name];
+  dds_write(health_writer_.get(), h.get());
+}
+
+void Runtime::heartbeat() {
+  for (const auto& inst : instances_) {
+    {
+      std::lock_guard lock(health_mutex_);
+      ++heartbeats_[inst->name()];
+    }
+    report_health(*inst);
+  }
+}
+
+void Runtime::input_finished(const std::string& who) {
+  std::lock_guard lock(finish_mutex_);
+  const std::int64_t at = clock_.monotonic_ns() + static_cast<std::int64_t>(deployment_.linger_s * 1e9);
+  if (!finish_at_ns_ || at < *finish_at_ns_) finish_at_ns_ = at;
+  log(who, BECKON_LOG_INFO, "input finished; stopping in " + std::to_string(deployment_.linger_s) + " s");
+}
+
+void Runtime::wake() {}
+
+bool Runtime::start() {
+  const bool realtime = clock_.mode() == ClockMode::realtime;
+  if (realtime) {
+    for (auto& inst : instances_) inst->start_thread();
+    bus_log_stop_ = false;
+    if (!log_topics_.empty())
+      bus_log_thread_ = std::thread([this] {
+        while (!bus_log_stop_) {
+          drain_bus_log();
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+      });
+  }
+  for (auto& inst : instances_)
+    if (inst->transition(Transition::configure) != Outcome::success) {
+      log("host", BECKON_LOG_ERROR, "instance '" + inst->name() + "' failed to configure");
+      return false;
+    }
+  for (auto& inst : instances_)
+    if (inst->transition(Transition::activate) != Outcome::success) {
+      log("host", BECKON_LOG_ERROR, "instance '" + inst->name() + "' failed to activate");
+      return false;
+    }
+  next_heartbeat_ns_ = clock_.monotonic_ns() + kHeartbeatNs;
+  drain_bus_log();
+  return true;
+}
+
+bool Runtime::run_replay_step(std::int64_t end_ns) {
+  // Every instance handles what is ready, in config order, until the whole deployment is quiet;
+  // only then does time move, to the earliest deadline. Same inputs, same traffic, every run.
+  bool progressed = true;
+  while (progressed) {
+    progressed = false;
+    for (auto& inst : instances_) {
+      progressed |= inst->poll();
+      drain_bus_log();
+    }
+    if (g_signal || stop_requested_) return false;
+  }
+  std::optional<std::int64_t> next;
+  for (const auto& inst : instances_)
+    if (const auto d = inst->next_deadline(); d && (!next || *d < *next)) next = d;
+  if (options_.publish_health && next && next_heartbeat_ns_ < *next) next = next_heartbeat_ns_;
+  {
+    std::lock_guard lock(finish_mutex_);
+    if (finish_at_ns_ && (!next || *finish_at_ns_ <= *next)) {
+      clock_.advance_to(*finish_at_ns_);
+      return false;
+    }
+  }
+  if (!next || *next > end_ns) {
+    if (next) clock_.advance_to(end_ns);
+    return false;
+  }
+  clock_.advance_to(*next);
+  if (options_.publish_health && clock_.monotonic_ns() >= next_heartbeat_ns_) {
+    heartbeat();
+    next_heartbeat_ns_ += kHeartbeatNs;
+    drain_bus_log();
+  }
+  return true;
+}
+
+void Runtime::run(std::optional<double> duration_s) {
+  const std::int64_t start = clock_.monotonic_ns();
+  const std::int64_t end = duration_s ? start + static_cast<std::int64_t>(*duration_s * 1e9)
+                                      : std::numeric_limits<std::int64_t>::max();
+  if (clock_.mode() == ClockMode::replay) {
+    while (run_replay_step(end)) {
+    }
+    return;
+  }
+  while (!g_signal && !stop_requested_) {
+    const std::int64_t now = clock_.monotonic_ns();
+    if (now >= end) break;
+    {
+      std::lock_guard lock(finish_mutex_);
+      if (finish_at_ns_ && now >= *finish_at_ns_) break;
+    }
+    if (options_.publish_health && now >= next_heartbeat_ns_) {
+      heartbeat();
+      next_heartbeat_ns_ = now + kHeartbeatNs;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (g_signal) log("host", BECKON_LOG_INFO, "signal received, shutting down");
+}
+
+void Runtime::spin(double seconds) {
+  if (clock_.mode() == ClockMode::replay) {
+    const std::int64_t end = clock_.monotonic_ns() + static_cast<std::int64_t>(seconds * 1e9);
+    while (run_replay_step(end)) {
+    }
+    // Work made ready by the last step (e.g. a sample written just now) is handled too.
+    for (auto& inst : instances_) inst->poll();
+    return;
+  }
+  std::this_thread::sleep_for(std::chrono::nanoseconds(static_cast<std::int64_t>(seconds * 1e9)));
+}
+
+void Runtime::stop() {
+  if (stopped_.exchange(true)) return;
+  // Backends first, so robots stop before their command sources go away.
+  std::vector<Instance*> order;
+  for (auto it = instances_.rbegin(); it != instances_.rend(); ++it)
+    if ((*it)->kind() == BECKON_KIND_BACKEND) order.push_back(it->get());
+  for (auto it = instances_.rbegin(); it != instances_.rend(); ++it)
+    if ((*it)->kind() != BECKON_KIND_BACKEND) order.push_back(it->get());
+  for (Instance* inst : order)
+    if (inst->state() == State::active) inst->transition(Transition::deactivate);
+  for (Instance* inst : order)
+    if (inst->state() == State::inactive) inst->transition(Transition::cleanup);
+  for (Instance* inst : order)
+    if (inst->state() != State::finalized) inst->transition(Transition::shutdown);
+  drain_bus_log();
+  for (Instance* inst : order) inst->stop_thread();
+  bus_log_stop_ = true;
+  if (bus_log_thread_.joinable()) bus_log_thread_.join();
+  drain_bus_log();
+}
+
+Outcome Runtime::transition(const std::string& instance, Transition t) {
+  Instance* inst = find(instance);
+  if (!inst) throw std::invalid_argument("no instance named '" + instance + "'");
+  return inst->transition(t);
+}
+
+std::vector<InstanceStatus> Runtime::status() const {
+  std::vector<InstanceStatus> out;
+  for (const auto& inst : instances_) out.push_back(inst->status());
+  return out;
+}
+
+Instance* Runtime::find(const std::string& name) {
+  for (auto& inst : instances_)
+    if (inst->name() == name) return inst.get();
+  return nullptr;
+}
+
+void Runtime::drain_bus_log() {
+  if (log_topics_.empty()) return;
+  std::lock_guard lock(bus_log_mutex_);
+  for (LogTopic& lt : log_topics_) {
+    constexpr std::size_t kBatch = 64;
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    while (true) {
+      const dds_return_t n = dds_take(lt.reader.get(), samples, infos, kBatch, kBatch);
+      if (n <= 0) break;
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        Json line = Json::object();
+        line["t"] = Json(static_cast<long long>(clock_.mode() == ClockMode::replay ? clock_.now_ns() : infos[i].source_timestamp));
+        line["topic"] = Json(lt.name);
+        line["data"] = lt.type->to_json(samples[i]);
+        bus_log_ << line.dump() << "\n";
+      }
+      dds_return_loan(lt.reader.get(), samples, n);
+      if (n < static_cast<dds_return_t>(kBatch)) break;
+    }
+  }
+  bus_log_.flush();
+}
+
+}  // namespace beckon::host

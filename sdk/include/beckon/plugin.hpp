@@ -1,0 +1,581 @@
+// The beckon C++ SDK: write a plugin as a class, register it with one line.
+//
+//   class Hello : public beckon::Plugin {
+//    public:
+//     using Plugin::Plugin;
+//     static beckon::TypeInfo info() {
+//       return {"sensor.hello", beckon::Kind::sensor, "1.0.0", "Says hello.", "Apache-2.0",
+//               {beckon::Param::real("period", 1.0, "seconds between greetings").range(0.01, 60)},
+//               {beckon::writes<std_msgs_msg_dds__String_>("out", "rt/hello", beckon::Qos::sensor)}};
+//     }
+//     void on_configure() override {
+//       out_ = publisher<std_msgs_msg_dds__String_>("out");
+//       every(seconds(param<double>("period")), [this] { ... out_.publish(msg); });
+//     }
+//    private:
+//     beckon::Publisher<std_msgs_msg_dds__String_> out_;
+//   };
+//   BECKON_PLUGIN(Hello)
+//
+// Lifecycle hooks follow ROS 2: return normally to succeed, throw beckon::Refused to refuse a
+// transition (the instance stays where it was), throw anything else for an error (the host runs
+// error processing). Callbacks of one instance never run concurrently, so no locks are needed.
+// Readers, writers and timers are made in on_configure and released by the SDK on cleanup.
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "beckon/json.hpp"
+#include "beckon/msgs.hpp"
+#include "beckon/plugin_abi.h"
+
+namespace beckon {
+
+inline constexpr const char* kSdkVersion = "1.0.0";
+
+enum class Kind {
+  sensor = BECKON_KIND_SENSOR,
+  recognizer = BECKON_KIND_RECOGNIZER,
+  fusion = BECKON_KIND_FUSION,
+  backend = BECKON_KIND_BACKEND,
+  output = BECKON_KIND_OUTPUT
+};
+
+enum class Qos { command = BECKON_QOS_COMMAND, sensor = BECKON_QOS_SENSOR, state = BECKON_QOS_STATE };
+
+// A lifecycle hook that throws this refuses the transition; the instance keeps its state.
+class Refused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One entry of a plugin's parameter schema.
+struct Param {
+  std::string name;
+  beckon_param_type type = BECKON_PARAM_STRING;
+  std::optional<Json> default_value;
+  double min = std::nan("");
+  double max = std::nan("");
+  std::vector<std::string> allowed;
+  std::string unit_name;
+  bool is_required = false;
+  std::string description;
+  std::optional<Json> example;
+
+  static Param boolean(std::string name, bool def, std::string desc) {
+    return make(std::move(name), BECKON_PARAM_BOOL, Json(def), std::move(desc));
+  }
+  static Param integer(std::string name, std::int64_t def, std::string desc) {
+    return make(std::move(name), BECKON_PARAM_INT, Json(static_cast<long long>(def)), std::move(desc));
+  }
+  static Param real(std::string name, double def, std::string desc) {
+    return make(std::move(name), BECKON_PARAM_DOUBLE, Json(def), std::move(desc));
+  }
+  static Param string(std::string name, std::string def, std::string desc) {
+    return make(std::move(name), BECKON_PARAM_STRING, Json(std::move(def)), std::move(desc));
+  }
+  static Param path(std::string name, std::string def, std::string desc) {
+    return make(std::move(name), BECKON_PARAM_PATH, Json(std::move(def)), std::move(desc));
+  }
+  static Param list(std::string name, Json def, std::string desc) {
+    return make(std::move(name), BECKON_PARAM_LIST, std::move(def), std::move(desc));
+  }
+  static Param map(std::string name, Json def, std::string desc) {
+    return make(std::move(name), BECKON_PARAM_MAP, std::move(def), std::move(desc));
+  }
+
+  Param& range(double lo, double hi) {
+    min = lo;
+    max = hi;
+    return *this;
+  }
+  Param& unit(std::string u) {
+    unit_name = std::move(u);
+    return *this;
+  }
+  Param& one_of(std::vector<std::string> values) {
+    allowed = std::move(values);
+    return *this;
+  }
+  // No default: the config must give a value. example is a valid one, for `beckon check`.
+  Param& required(Json example_value) {
+    is_required = true;
+    default_value.reset();
+    example = std::move(example_value);
+    return *this;
+  }
+
+ private:
+  static Param make(std::string name, beckon_param_type type, Json def, std::string desc) {
+    Param p;
+    p.name = std::move(name);
+    p.type = type;
+    p.default_value = std::move(def);
+    p.description = std::move(desc);
+    return p;
+  }
+};
+
+// One topic a plugin reads or writes, under a port name that configs remap.
+struct Port {
+  std::string port;
+  std::string type_name;
+  beckon_direction direction;
+  Qos qos;
+  std::string default_topic;
+  std::string description;
+};
+
+template <class T>
+Port reads(std::string port, std::string default_topic, Qos qos, std::string description = {}) {
+  return {std::move(port), std::string(MsgTraits<T>::name), BECKON_READS, qos,
+          std::move(default_topic), std::move(description)};
+}
+template <class T>
+Port writes(std::string port, std::string default_topic, Qos qos, std::string description = {}) {
+  return {std::move(port), std::string(MsgTraits<T>::name), BECKON_WRITES, qos,
+          std::move(default_topic), std::move(description)};
+}
+
+// Everything `beckon inspect` shows about a plugin type.
+struct TypeInfo {
+  std::string name;
+  Kind kind;
+  std::string version;
+  std::string description;
+  std::string license;
+  std::vector<Param> params;
+  std::vector<Port> topics;
+};
+
+// A typed DDS writer made by Plugin::publisher(). A cheap handle; the plugin owns the writer.
+template <class T>
+class Publisher {
+ public:
+  Publisher() = default;
+  explicit Publisher(dds_entity_t writer) : writer_(writer) {}
+  bool valid() const { return writer_ > 0; }
+  // Returns false when DDS refused the sample (the writer was released, ...).
+  bool publish(const T& sample) const { return valid() && dds_write(writer_, &sample) >= 0; }
+  dds_entity_t entity() const { return writer_; }
+
+ private:
+  dds_entity_t writer_ = 0;
+};
+
+using TimerId = std::uint64_t;
+using std::chrono::milliseconds;
+using std::chrono::nanoseconds;
+inline nanoseconds seconds(double s) { return nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
+
+class Plugin {
+ public:
+  explicit Plugin(const beckon_host_api& host) : host_(host) {}
+  virtual ~Plugin() { release_entities(); }
+  Plugin(const Plugin&) = delete;
+  Plugin& operator=(const Plugin&) = delete;
+
+  // Lifecycle hooks (ROS 2 managed-node semantics).
+  virtual void on_configure() {}
+  virtual void on_activate() {}
+  virtual void on_deactivate() {}
+  virtual void on_cleanup() {}
+  virtual void on_shutdown() {}
+  // Error processing: return true to recover to unconfigured, false to finalize.
+  virtual bool on_error() { return true; }
+
+  // Called by the SDK's C trampoline; not for plugin code.
+  int run_transition(beckon_transition t) {
+    switch (t) {
+      case BECKON_TRANSITION_CONFIGURE: on_configure(); return BECKON_OK;
+      case BECKON_TRANSITION_ACTIVATE: on_activate(); return BECKON_OK;
+      case BECKON_TRANSITION_DEACTIVATE: on_deactivate(); return BECKON_OK;
+      case BECKON_TRANSITION_CLEANUP:
+        on_cleanup();
+        release_entities();
+        return BECKON_OK;
+      case BECKON_TRANSITION_SHUTDOWN:
+        on_shutdown();
+        release_entities();
+        return BECKON_OK;
+      case BECKON_TRANSITION_ERROR: {
+        const bool recovered = on_error();
+        release_entities();
+        return recovered ? BECKON_OK : BECKON_FAILURE;
+      }
+    }
+    return BECKON_ERROR;
+  }
+
+ protected:
+  const std::string& name() const { return name_; }
+
+  // --- parameters (validated by the host against the schema before create) -------------
+  Json param_json(std::string_view param_name) const {
+    const char* text = host_.param(host_.ctx, std::string(param_name).c_str());
+    if (!text) throw std::logic_error("parameter '" + std::string(param_name) + "' is not declared");
+    return Json::parse(text);
+  }
+  template <class T>
+  T param(std::string_view param_name) const {
+    const Json v = param_json(param_name);
+    if constexpr (std::is_same_v<T, bool>) return v.as_bool();
+    else if constexpr (std::is_integral_v<T>) return static_cast<T>(v.as_int());
+    else if constexpr (std::is_floating_point_v<T>) return static_cast<T>(v.as_double());
+    else if constexpr (std::is_same_v<T, std::string>) return v.as_string();
+    else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+      std::vector<std::string> out;
+      for (const Json& item : v.as_array()) out.push_back(item.as_string());
+      return out;
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      std::vector<double> out;
+      for (const Json& item : v.as_array()) out.push_back(item.as_double());
+      return out;
+    } else {
+      static_assert(std::is_same_v<T, Json>, "param<T>: use bool, integers, double, string, "
+                                             "vector<string>, vector<double> or Json");
+      return v;
+    }
+  }
+
+  // --- topics ----------------------------------------------------------------------------
+  template <class T>
+  Publisher<T> publisher(std::string_view port) {
+    const dds_entity_t topic = make_topic<T>(port);
+    const dds_entity_t writer = dds_create_writer(host_.participant, topic, port_qos(port), nullptr);
+    if (writer < 0) throw std::runtime_error("cannot create writer for port '" + std::string(port) + "'");
+    writers_.push_back(writer);
+    return Publisher<T>(writer);
+  }
+
+  // fn(const T&) runs for every valid sample while the instance is active. On command topics a
+  // sample with a NaN or infinite number is dropped and counted before fn sees it.
+  template <class T, class F>
+  void subscribe(std::string_view port, F&& fn) {
+    const dds_entity_t topic = make_topic<T>(port);
+    const dds_entity_t reader = dds_create_reader(host_.participant, topic, port_qos(port), nullptr);
+    if (reader < 0) throw std::runtime_error("cannot create reader for port '" + std::string(port) + "'");
+    auto sub = std::make_unique<Subscription<T>>();
+    sub->reader = reader;
+    sub->port = std::string(port);
+    sub->check_finite = port_is_command(port);
+    sub->host = &host_;
+    sub->fn = std::forward<F>(fn);
+    host_.add_reader(host_.ctx, reader, &Subscription<T>::on_readable, sub.get());
+    subscriptions_.push_back(std::move(sub));
+  }
+
+  // --- time --------------------------------------------------------------------------------
+  std::int64_t now_ns() const { return host_.now_ns(host_.ctx); }
+  double now_s() const { return static_cast<double>(now_ns()) * 1e-9; }
+
+  TimerId every(nanoseconds period, std::function<void()> fn) { return add_timer(period, false, std::move(fn)); }
+  TimerId after(nanoseconds delay, std::function<void()> fn) { return add_timer(delay, true, std::move(fn)); }
+  void cancel(TimerId id) {
+    if (timers_.erase(id)) host_.cancel_timer(host_.ctx, id);
+  }
+
+  // Run fn on this instance's executor; safe from any thread (e.g. a blocking stdin reader).
+  void post(std::function<void()> fn) {
+    {
+      std::lock_guard lock(posted_mutex_);
+      posted_.push_back(std::move(fn));
+    }
+    host_.post(host_.ctx, &Plugin::drain_posted, this);
+  }
+
+  // This instance has no more input (end of a file); the deployment may wind down.
+  void input_finished() { host_.input_finished(host_.ctx); }
+  void reject(std::string_view port, std::string_view why) {
+    host_.reject_sample(host_.ctx, std::string(port).c_str(), std::string(why).c_str());
+  }
+
+  // --- logging -----------------------------------------------------------------------------
+  template <class... A>
+  void log_debug(const A&... a) const { log(BECKON_LOG_DEBUG, a...); }
+  template <class... A>
+  void log_info(const A&... a) const { log(BECKON_LOG_INFO, a...); }
+  template <class... A>
+  void log_warn(const A&... a) const { log(BECKON_LOG_WARN, a...); }
+  template <class... A>
+  void log_error(const A&... a) const { log(BECKON_LOG_ERROR, a...); }
+
+ private:
+  struct SubscriptionBase {
+    virtual ~SubscriptionBase() = default;
+    dds_entity_t reader = 0;
+  };
+
+  template <class T>
+  struct Subscription : SubscriptionBase {
+    std::string port;
+    bool check_finite = false;
+    const beckon_host_api* host = nullptr;
+    std::function<void(const T&)> fn;
+
+    static int on_readable(void* user, char* err, std::size_t errlen) {
+      auto* self = static_cast<Subscription*>(user);
+      constexpr std::size_t kBatch = 16;
+      void* samples[kBatch] = {};
+      dds_sample_info_t infos[kBatch];
+      int handled = 0;
+      while (true) {
+        const dds_return_t n = dds_take(self->reader, samples, infos, kBatch, kBatch);
+        if (n <= 0) break;
+        std::string failure;
+        for (dds_return_t i = 0; i < n; ++i) {
+          if (!infos[i].valid_data || !failure.empty()) continue;
+          const T& sample = *static_cast<const T*>(samples[i]);
+          if (self->check_finite && !type_support<T>().all_finite(&sample)) {
+            self->host->reject_sample(self->host->ctx, self->port.c_str(), "non-finite number");
+            continue;
+          }
+          try {
+            self->fn(sample);
+            ++handled;
+          } catch (const std::exception& e) {
+            failure = e.what();
+          } catch (...) {
+            failure = "unknown exception";
+          }
+        }
+        dds_return_loan(self->reader, samples, n);
+        if (!failure.empty()) {
+          std::snprintf(err, errlen, "callback on port '%s' threw: %s", self->port.c_str(),
+                        failure.c_str());
+          return -1;
+        }
+        if (n < static_cast<dds_return_t>(kBatch)) break;
+      }
+      return handled;
+    }
+  };
+
+  struct Timer {
+    std::function<void()> fn;
+    static int fire(void* user, char* err, std::size_t errlen) {
+      return guarded([&] { static_cast<Timer*>(user)->fn(); }, "timer", err, errlen);
+    }
+  };
+
+  template <class F>
+  static int guarded(F&& f, const char* what, char* err, std::size_t errlen) {
+    try {
+      f();
+      return BECKON_OK;
+    } catch (const std::exception& e) {
+      std::snprintf(err, errlen, "%s threw: %s", what, e.what());
+    } catch (...) {
+      std::snprintf(err, errlen, "%s threw an unknown exception", what);
+    }
+    return -1;
+  }
+
+  template <class T>
+  static const TypeSupport& type_support() {
+    static const TypeSupport* support = find_type(MsgTraits<T>::name);
+    return *support;
+  }
+
+  template <class T>
+  dds_entity_t make_topic(std::string_view port) {
+    check_port(port, MsgTraits<T>::name);
+    const char* topic_name = host_.topic_name(host_.ctx, std::string(port).c_str());
+    const dds_entity_t topic =
+        dds_create_topic(host_.participant, MsgTraits<T>::descriptor(), topic_name, nullptr, nullptr);
+    if (topic < 0)
+      throw std::runtime_error("cannot create topic '" + std::string(topic_name) + "': " +
+                               dds_strretcode(topic));
+    topics_.push_back(topic);
+    return topic;
+  }
+
+  void check_port(std::string_view port, std::string_view type_name) const {
+    const char* topic_name = host_.topic_name(host_.ctx, std::string(port).c_str());
+    if (!topic_name) throw std::logic_error("port '" + std::string(port) + "' is not declared in info()");
+    (void)type_name;  // the host checked declared types against the config; DDS checks the rest
+  }
+
+  const dds_qos_t* port_qos(std::string_view port) const {
+    return static_cast<const dds_qos_t*>(host_.topic_qos(host_.ctx, std::string(port).c_str()));
+  }
+
+  bool port_is_command(std::string_view port) const {
+    const dds_qos_t* qos = port_qos(port);
+    dds_duration_t lifespan = DDS_INFINITY;
+    // Only command-class topics carry a lifespan by default; overrides keep it where set.
+    return qos && dds_qget_lifespan(qos, &lifespan) && lifespan != DDS_INFINITY;
+  }
+
+  TimerId add_timer(nanoseconds period, bool one_shot, std::function<void()> fn) {
+    auto timer = std::make_unique<Timer>();
+    timer->fn = std::move(fn);
+    const TimerId id = host_.add_timer(host_.ctx, period.count(), one_shot ? 1 : 0, &Timer::fire, timer.get());
+    timers_[id] = std::move(timer);
+    return id;
+  }
+
+  static int drain_posted(void* user, char* err, std::size_t errlen) {
+    auto* self = static_cast<Plugin*>(user);
+    std::deque<std::function<void()>> tasks;
+    {
+      std::lock_guard lock(self->posted_mutex_);
+      tasks.swap(self->posted_);
+    }
+    for (auto& task : tasks)
+      if (guarded(task, "posted task", err, errlen) != BECKON_OK) return -1;
+    return BECKON_OK;
+  }
+
+  void release_entities() {
+    for (auto& [id, timer] : timers_) host_.cancel_timer(host_.ctx, id);
+    timers_.clear();
+    for (auto& sub : subscriptions_) {
+      host_.remove_reader(host_.ctx, sub->reader);
+      dds_delete(sub->reader);
+    }
+    subscriptions_.clear();
+    for (const dds_entity_t w : writers_) dds_delete(w);
+    writers_.clear();
+    for (const dds_entity_t t : topics_) dds_delete(t);
+    topics_.clear();
+  }
+
+  template <class... A>
+  void log(beckon_log_level level, const A&... a) const {
+    std::ostringstream s;
+    (s << ... << a);
+    host_.log(host_.ctx, level, s.str().c_str());
+  }
+
+  const beckon_host_api& host_;
+  const std::string name_{host_.instance_name};
+  std::vector<dds_entity_t> topics_;
+  std::vector<dds_entity_t> writers_;
+  std::vector<std::unique_ptr<SubscriptionBase>> subscriptions_;
+  std::map<TimerId, std::unique_ptr<Timer>> timers_;
+  std::mutex posted_mutex_;
+  std::deque<std::function<void()>> posted_;
+};
+
+namespace detail {
+
+// The plugin types of one library, turned into the C descriptors the host reads.
+class LibraryRegistry {
+ public:
+  template <class P>
+  void add() {
+    Entry& e = entries_.emplace_back();
+    e.info = P::info();
+    for (const Param& p : e.info.params) {
+      e.texts.push_back(p.default_value ? p.default_value->dump() : std::string());
+      e.texts.push_back(p.example ? p.example->dump() : std::string());
+    }
+    for (const Param& p : e.info.params) {
+      auto& allowed = e.allowed.emplace_back();
+      for (const std::string& a : p.allowed) allowed.push_back(a.c_str());
+      allowed.push_back(nullptr);
+    }
+    for (std::size_t i = 0; i < e.info.params.size(); ++i) {
+      const Param& p = e.info.params[i];
+      e.params.push_back(beckon_param_desc{
+          p.name.c_str(), p.type, p.default_value ? e.texts[2 * i].c_str() : nullptr, p.min, p.max,
+          p.allowed.empty() ? nullptr : e.allowed[i].data(), p.unit_name.c_str(), p.is_required ? 1 : 0,
+          p.description.c_str(), p.example ? e.texts[2 * i + 1].c_str() : nullptr});
+    }
+    for (const Port& t : e.info.topics)
+      e.topics.push_back(beckon_topic_desc{t.port.c_str(), t.type_name.c_str(), t.direction,
+                                           static_cast<beckon_qos_class>(t.qos),
+                                           t.default_topic.c_str(), t.description.c_str()});
+    types_.push_back(beckon_type_desc{
+        e.info.name.c_str(), static_cast<beckon_kind>(e.info.kind), e.info.version.c_str(),
+        e.info.description.c_str(), e.info.license.c_str(), e.params.data(),
+        static_cast<std::uint32_t>(e.params.size()), e.topics.data(),
+        static_cast<std::uint32_t>(e.topics.size()), &create<P>, &destroy, &transition});
+    descriptor_.n_types = static_cast<std::uint32_t>(types_.size());
+    descriptor_.types = types_.data();
+  }
+
+  const beckon_library_desc* descriptor() const { return &descriptor_; }
+
+ private:
+  struct Entry {
+    TypeInfo info;
+    std::vector<std::string> texts;
+    std::vector<std::vector<const char*>> allowed;
+    std::vector<beckon_param_desc> params;
+    std::vector<beckon_topic_desc> topics;
+  };
+
+  template <class P>
+  static void* create(const beckon_host_api* host, char* err, std::size_t errlen) {
+    try {
+      return std::make_unique<P>(*host).release();  // ownership passes to the host until destroy()
+    } catch (const std::exception& e) {
+      std::snprintf(err, errlen, "constructor threw: %s", e.what());
+    } catch (...) {
+      std::snprintf(err, errlen, "constructor threw an unknown exception");
+    }
+    return nullptr;
+  }
+  static void destroy(void* instance) { std::unique_ptr<Plugin> owned(static_cast<Plugin*>(instance)); }
+  static int transition(void* instance, beckon_transition t, char* err, std::size_t errlen) {
+    try {
+      return static_cast<Plugin*>(instance)->run_transition(t);
+    } catch (const Refused& e) {
+      std::snprintf(err, errlen, "%s", e.what());
+      return BECKON_FAILURE;
+    } catch (const std::exception& e) {
+      std::snprintf(err, errlen, "%s", e.what());
+    } catch (...) {
+      std::snprintf(err, errlen, "unknown exception");
+    }
+    return BECKON_ERROR;
+  }
+
+  std::deque<Entry> entries_;  // deque: stable addresses for the C pointers above
+  std::vector<beckon_type_desc> types_;
+  beckon_library_desc descriptor_{BECKON_ABI_MAGIC, sizeof(beckon_library_desc), BECKON_ABI_MAJOR,
+                                  BECKON_ABI_MINOR, 0, nullptr, kSdkVersion, {}};
+};
+
+// One registry per plugin library (plugins are built with hidden visibility).
+inline LibraryRegistry& library() {
+  static LibraryRegistry registry;
+  return registry;
+}
+
+template <class P>
+struct Registrar {
+  Registrar() { library().add<P>(); }
+};
+
+}  // namespace detail
+}  // namespace beckon
+
+#define BECKON_CONCAT_INNER(a, b) a##b
+#define BECKON_CONCAT(a, b) BECKON_CONCAT_INNER(a, b)
+
+// Register a plugin class (derived from beckon::Plugin, with a static info()). Several classes in
+// one library may each be registered; the entry point is defined once (weak) for the library.
+#define BECKON_PLUGIN(CLASS)                                                                  \
+  static const ::beckon::detail::Registrar<CLASS> BECKON_CONCAT(beckon_registrar_, __LINE__); \
+  extern "C" BECKON_EXPORT __attribute__((weak)) const beckon_library_desc*                   \
+  beckon_plugin_library(void) {                                                               \
+    return ::beckon::detail::library().descriptor();                                          \
+  }

@@ -1,0 +1,269 @@
+// Field lists of every bus type, and the three generic walkers over them (to JSON, from JSON,
+// finiteness). Adding a type means adding its IDL, one Fields<> specialisation and one registry
+// line; the walkers need no change.
+#include "beckon/msgs.hpp"
+
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+namespace beckon {
+namespace {
+
+template <class T>
+struct Fields;  // Fields<T>::visit(visitor, sample) calls visitor(name, member) for each member
+
+#define BECKON_FIELDS(CTYPE, ...)            \
+  template <>                                \
+  struct Fields<CTYPE> {                     \
+    template <class V, class M>              \
+    static void visit(V& v, M& m) {          \
+      __VA_ARGS__;                           \
+    }                                        \
+  }
+#define F(json_name, member) v(json_name, m.member)
+
+BECKON_FIELDS(builtin_interfaces_msg_dds__Time_, F("sec", sec_); F("nanosec", nanosec_));
+BECKON_FIELDS(std_msgs_msg_dds__Header_, F("stamp", stamp_); F("frame_id", frame_id_));
+BECKON_FIELDS(std_msgs_msg_dds__String_, F("data", data_));
+BECKON_FIELDS(geometry_msgs_msg_dds__Vector3_, F("x", x_); F("y", y_); F("z", z_));
+BECKON_FIELDS(geometry_msgs_msg_dds__Point_, F("x", x_); F("y", y_); F("z", z_));
+BECKON_FIELDS(geometry_msgs_msg_dds__Quaternion_, F("x", x_); F("y", y_); F("z", z_); F("w", w_));
+BECKON_FIELDS(geometry_msgs_msg_dds__Pose_, F("position", position_); F("orientation", orientation_));
+BECKON_FIELDS(geometry_msgs_msg_dds__PoseStamped_, F("header", header_); F("pose", pose_));
+BECKON_FIELDS(geometry_msgs_msg_dds__PoseWithCovariance_, F("pose", pose_); F("covariance", covariance_));
+BECKON_FIELDS(geometry_msgs_msg_dds__Twist_, F("linear", linear_); F("angular", angular_));
+BECKON_FIELDS(geometry_msgs_msg_dds__TwistStamped_, F("header", header_); F("twist", twist_));
+BECKON_FIELDS(geometry_msgs_msg_dds__TwistWithCovariance_, F("twist", twist_); F("covariance", covariance_));
+BECKON_FIELDS(nav_msgs_msg_dds__Odometry_, F("header", header_); F("child_frame_id", child_frame_id_);
+              F("pose", pose_); F("twist", twist_));
+BECKON_FIELDS(beckon_msg_KeyValue, F("key", key); F("value", value));
+BECKON_FIELDS(beckon_msg_Utterance, F("header", header); F("text", text); F("confidence", confidence);
+              F("modality", modality); F("source", source); F("slots", slots));
+BECKON_FIELDS(beckon_msg_Intent, F("header", header); F("action", action); F("slots", slots);
+              F("confidence", confidence); F("modalities", modalities); F("source", source);
+              F("text", text));
+BECKON_FIELDS(beckon_msg_VelocityCommand, F("header", header); F("linear", linear);
+              F("angular", angular); F("duration", duration); F("source", source));
+BECKON_FIELDS(beckon_msg_Odometry, F("header", header); F("x", x); F("y", y); F("yaw", yaw);
+              F("linear", linear); F("angular", angular));
+BECKON_FIELDS(beckon_msg_Health, F("header", header); F("instance", instance); F("plugin", plugin);
+              F("state", state); F("error", error); F("rejected", rejected);
+              F("heartbeat", heartbeat));
+BECKON_FIELDS(beckon_msg_Ping, F("seq", seq); F("sent_ns", sent_ns); F("payload", payload));
+#undef F
+#undef BECKON_FIELDS
+
+// Generated sequences all look like {_maximum, _length, _buffer, _release}.
+template <class S>
+concept DdsSequence = requires(S s) {
+  s._maximum;
+  s._length;
+  s._buffer;
+  s._release;
+};
+
+template <class T>
+concept Reflected = requires { sizeof(Fields<T>); };
+
+// --- to JSON -----------------------------------------------------------------------------
+struct Encoder {
+  Json out = Json::object();
+
+  template <class T>
+  static Json encode(const T& value) {
+    if constexpr (std::is_same_v<T, char*>) {
+      return Json(str(value));
+    } else if constexpr (std::is_same_v<T, bool>) {
+      return Json(value);
+    } else if constexpr (std::is_floating_point_v<T>) {
+      return Json(static_cast<double>(value));
+    } else if constexpr (std::is_integral_v<T>) {
+      return Json(value);
+    } else if constexpr (DdsSequence<T>) {
+      Json arr = Json::array();
+      for (std::uint32_t i = 0; i < value._length; ++i) arr.push_back(encode(value._buffer[i]));
+      return arr;
+    } else if constexpr (std::is_array_v<T>) {
+      Json arr = Json::array();
+      for (const auto& item : value) arr.push_back(encode(item));
+      return arr;
+    } else {
+      static_assert(Reflected<T>, "no Fields<> for this member type");
+      Encoder nested;
+      Fields<T>::visit(nested, value);
+      return std::move(nested.out);
+    }
+  }
+
+  template <class T>
+  void operator()(const char* name, const T& member) {
+    out[name] = encode(member);
+  }
+};
+
+// --- from JSON ---------------------------------------------------------------------------
+struct Decoder {
+  const Json& in;
+  std::string path;
+
+  template <class T>
+  static void decode(const Json& json, T& value, const std::string& where) {
+    try {
+      if constexpr (std::is_same_v<T, char*>) {
+        assign(value, json.as_string());
+      } else if constexpr (std::is_same_v<T, bool>) {
+        value = json.as_bool();
+      } else if constexpr (std::is_floating_point_v<T>) {
+        // NaN/Inf arrive as strings (JSON has no literal for them) so tests can send them.
+        if (json.is_string()) {
+          const std::string& s = json.as_string();
+          if (s == "NaN") value = std::nan("");
+          else if (s == "Infinity") value = INFINITY;
+          else if (s == "-Infinity") value = -INFINITY;
+          else throw JsonError("expected a number, got string");
+        } else {
+          value = static_cast<T>(json.as_double());
+        }
+      } else if constexpr (std::is_integral_v<T>) {
+        const std::int64_t i = json.as_int();
+        if (i < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+            (i > 0 && static_cast<std::uint64_t>(i) > std::numeric_limits<T>::max()))
+          throw JsonError("integer out of range");
+        value = static_cast<T>(i);
+      } else if constexpr (DdsSequence<T>) {
+        using Elem = std::remove_pointer_t<decltype(value._buffer)>;
+        const JsonArray& arr = json.as_array();
+        if (arr.empty()) return;
+        value._buffer = static_cast<Elem*>(dds_alloc(sizeof(Elem) * arr.size()));  // zeroed
+        value._maximum = static_cast<std::uint32_t>(arr.size());
+        value._release = true;
+        for (std::size_t i = 0; i < arr.size(); ++i) {
+          value._length = static_cast<std::uint32_t>(i + 1);  // so a throw frees what exists
+          decode(arr[i], value._buffer[i], where + "[" + std::to_string(i) + "]");
+        }
+      } else if constexpr (std::is_array_v<T>) {
+        const JsonArray& arr = json.as_array();
+        constexpr std::size_t n = std::extent_v<T>;
+        if (arr.size() != n)
+          throw JsonError("expected " + std::to_string(n) + " elements, got " +
+                          std::to_string(arr.size()));
+        for (std::size_t i = 0; i < n; ++i)
+          decode(arr[i], value[i], where + "[" + std::to_string(i) + "]");
+      } else {
+        if (!json.is_object()) throw JsonError("expected an object");
+        Decoder nested{json, where};
+        Fields<T>::visit(nested, value);
+        // Every member given must be a field: a typo must not be silently ignored.
+        for (const auto& [key, unused] : json.as_object()) {
+          (void)unused;
+          KnownField check{key};
+          T probe{};
+          Fields<T>::visit(check, probe);
+          if (!check.found) throw JsonError("unknown field '" + key + "'");
+        }
+      }
+    } catch (const JsonError& e) {
+      const std::string msg = e.what();
+      if (msg.rfind("field ", 0) == 0) throw;  // already located deeper down
+      throw JsonError("field " + (where.empty() ? std::string("<sample>") : where) + ": " + msg);
+    }
+  }
+
+  struct KnownField {
+    const std::string& key;
+    bool found = false;
+    template <class T>
+    void operator()(const char* name, const T&) {
+      if (key == name) found = true;
+    }
+  };
+
+  template <class T>
+  void operator()(const char* name, T& member) {
+    const std::string where = path.empty() ? std::string(name) : path + "." + name;
+    if (const Json* j = in.find(name)) {
+      decode(*j, member, where);
+    } else if constexpr (std::is_same_v<T, char*>) {
+      assign(member, "");  // absent strings are empty, never null
+    } else if constexpr (Reflected<T>) {
+      decode(Json::object(), member, where);  // fills nested strings
+    }
+  }
+};
+
+// --- finiteness --------------------------------------------------------------------------
+struct FiniteCheck {
+  bool ok = true;
+
+  template <class T>
+  void check(const T& value) {
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(value)) ok = false;
+    } else if constexpr (DdsSequence<T>) {
+      for (std::uint32_t i = 0; i < value._length && ok; ++i) check(value._buffer[i]);
+    } else if constexpr (std::is_array_v<T>) {
+      for (const auto& item : value) check(item);
+    } else if constexpr (Reflected<T>) {
+      Fields<T>::visit(*this, value);
+    }
+  }
+  template <class T>
+  void operator()(const char*, const T& member) {
+    check(member);
+  }
+};
+
+template <class T>
+TypeSupport make_support() {
+  return TypeSupport{
+      MsgTraits<T>::name,
+      MsgTraits<T>::descriptor(),
+      [](const void* sample) { return Encoder::encode(*static_cast<const T*>(sample)); },
+      [](const Json& json, void* sample) {
+        Decoder::decode(json, *static_cast<T*>(sample), std::string());
+      },
+      [](const void* sample) {
+        FiniteCheck c;
+        c.check(*static_cast<const T*>(sample));
+        return c.ok;
+      }};
+}
+
+}  // namespace
+
+const std::vector<const TypeSupport*>& all_types() {
+  static const TypeSupport supports[] = {
+      make_support<builtin_interfaces_msg_dds__Time_>(),
+      make_support<std_msgs_msg_dds__Header_>(),
+      make_support<std_msgs_msg_dds__String_>(),
+      make_support<geometry_msgs_msg_dds__Vector3_>(),
+      make_support<geometry_msgs_msg_dds__Point_>(),
+      make_support<geometry_msgs_msg_dds__Quaternion_>(),
+      make_support<geometry_msgs_msg_dds__Pose_>(),
+      make_support<geometry_msgs_msg_dds__PoseStamped_>(),
+      make_support<geometry_msgs_msg_dds__Twist_>(),
+      make_support<geometry_msgs_msg_dds__TwistStamped_>(),
+      make_support<nav_msgs_msg_dds__Odometry_>(),
+      make_support<beckon_msg_Utterance>(),
+      make_support<beckon_msg_Intent>(),
+      make_support<beckon_msg_VelocityCommand>(),
+      make_support<beckon_msg_Odometry>(),
+      make_support<beckon_msg_Health>(),
+      make_support<beckon_msg_Ping>(),
+  };
+  static const std::vector<const TypeSupport*> list = [] {
+    std::vector<const TypeSupport*> v;
+    for (const auto& s : supports) v.push_back(&s);
+    return v;
+  }();
+  return list;
+}
+
+const TypeSupport* find_type(std::string_view type_name) {
+  for (const TypeSupport* t : all_types())
+    if (t->name == type_name) return t;
+  return nullptr;
+}
+
+}  // namespace beckon
