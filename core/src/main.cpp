@@ -50,6 +50,7 @@ constexpr const char* kRunHelp = R"(usage: beckon run CONFIG [options]
   --duration S            stop after S seconds of host time
   --bus-log FILE          write every sample on the deployment's topics as JSON lines
   --log-level L           debug, info (default), warn or error
+  --clock realtime|replay override the config's clock (replay: as fast as possible, deterministic)
 Exit codes: 0 ran and stopped cleanly, 1 an instance failed to start, 2 bad config.
 )";
 
@@ -90,6 +91,14 @@ int cmd_validate_or_run(const Args& args, bool run) {
     std::cerr << e.diagnostics().size() << " error" << (e.diagnostics().size() == 1 ? "" : "s")
               << " in " << config << "; nothing was started\n";
     return 2;
+  }
+  if (const auto clock = args.value("--clock")) {
+    if (*clock == "replay") deployment.clock = host::ClockMode::replay;
+    else if (*clock == "realtime") deployment.clock = host::ClockMode::realtime;
+    else {
+      std::cerr << "beckon: --clock must be realtime or replay\n";
+      return 2;
+    }
   }
   if (!run) {
     std::cout << config << ": ok (" << deployment.instances.size() << " instances, clock "
@@ -324,7 +333,7 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   const Args args = parse_args(argc, argv, 2,
                                {"--set", "--duration", "--bus-log", "--log-level", "--type", "--count",
-                                "--timeout", "--rate", "--domain", "--wait"});
+                                "--timeout", "--rate", "--domain", "--wait", "--clock"});
   for (const std::string& e : args.errors) {
     std::cerr << "beckon " << command << ": " << e << "\n";
     return 2;
