@@ -165,6 +165,7 @@ std::optional<std::string> scalar_string(const YAML::Node& node, const Source& s
 struct RawParam {
   YAML::Node node;
   Source src;
+  YAML::Node key;  // undefined for --set overrides
 };
 
 struct RawInstance {
@@ -305,7 +306,7 @@ void read_file(const fs::path& file, bool is_main, RawConfig& raw, Deployment& o
           for (const auto& kv : params) {
             const std::string key = kv.first.Scalar();
             if (!inst.params.count(key)) inst.param_order.push_back(key);
-            inst.params[key] = RawParam{kv.second, src};
+            inst.params[key] = RawParam{kv.second, src, kv.first};
           }
         }
       }
@@ -485,7 +486,7 @@ Deployment load_deployment(const fs::path& file, const Registry& registry,
       continue;
     }
     if (!it->params.count(o.param)) it->param_order.push_back(o.param);
-    it->params[o.param] = RawParam{value, src};
+    it->params[o.param] = RawParam{value, src, YAML::Node()};
   }
 
   std::map<std::string, Diagnostic> seen_names;
@@ -539,8 +540,7 @@ Deployment load_deployment(const fs::path& file, const Registry& registry,
     for (const std::string& key : r.param_order) {
       if (std::find(declared.begin(), declared.end(), key) == declared.end()) {
         const RawParam& p = r.params[key];
-        YAML::Node key_node = p.node;  // position of the value; keys have no separate handle here
-        errors.error(p.src, key_node, "plugin '" + *plugin + "' has no parameter '" + key + "'" +
+        errors.error(p.src, p.key.IsDefined() ? p.key : p.node, "plugin '" + *plugin + "' has no parameter '" + key + "'" +
                                           suggestion(key, declared) + " (see `beckon inspect " + *plugin + "`)");
       }
     }

@@ -97,6 +97,7 @@ Instance::Instance(const ResolvedInstance& config, Runtime& runtime) : config_(c
   api_.param = &api_param;
   api_.topic_name = &api_topic_name;
   api_.topic_qos = &api_topic_qos;
+  api_.topic_class = &api_topic_class;
   api_.now_ns = &api_now_ns;
   api_.log = &api_log;
   api_.add_timer = &api_add_timer;
@@ -404,6 +405,13 @@ const void* Instance::api_topic_qos(void* ctx, const char* port) {
   return it == self->qos_of_port_.end() ? nullptr : it->second.get();
 }
 
+int Instance::api_topic_class(void* ctx, const char* port) {
+  auto* self = static_cast<Instance*>(ctx);
+  for (const ResolvedPort& p : self->config_.ports)
+    if (port && p.port == port) return static_cast<int>(p.qos_class);
+  return -1;
+}
+
 std::int64_t Instance::api_now_ns(void* ctx) { return static_cast<Instance*>(ctx)->runtime_.clock().now_ns(); }
 
 void Instance::api_log(void* ctx, beckon_log_level level, const char* message) {
@@ -449,7 +457,6 @@ void Instance::api_post(void* ctx, beckon_callback cb, void* user) {
     self->posted_.emplace_back(cb, user);
   }
   dds_set_guardcondition(self->guard_.get(), true);
-  self->runtime_.wake();
 }
 
 void Instance::api_reject_sample(void* ctx, const char* port, const char* why) {
@@ -560,8 +567,6 @@ void Runtime::input_finished(const std::string& who) {
   if (!finish_at_ns_ || at < *finish_at_ns_) finish_at_ns_ = at;
   log(who, BECKON_LOG_INFO, "input finished; stopping in " + std::to_string(deployment_.linger_s) + " s");
 }
-
-void Runtime::wake() {}
 
 bool Runtime::start() {
   const bool realtime = clock_.mode() == ClockMode::realtime;

@@ -416,10 +416,7 @@ class Plugin {
   }
 
   bool port_is_command(std::string_view port) const {
-    const dds_qos_t* qos = port_qos(port);
-    dds_duration_t lifespan = DDS_INFINITY;
-    // Only command-class topics carry a lifespan by default; overrides keep it where set.
-    return qos && dds_qget_lifespan(qos, &lifespan) && lifespan != DDS_INFINITY;
+    return host_.topic_class(host_.ctx, std::string(port).c_str()) == BECKON_QOS_COMMAND;
   }
 
   TimerId add_timer(nanoseconds period, bool one_shot, std::function<void()> fn) {

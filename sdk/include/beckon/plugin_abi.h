@@ -112,6 +112,8 @@ typedef struct beckon_host_api {
   const char* (*topic_name)(void* ctx, const char* port);
   /* QoS for a declared port (a dds_qos_t* owned by the host); NULL for an undeclared port. */
   const void* (*topic_qos)(void* ctx, const char* port);
+  /* The port's QoS class (beckon_qos_class), or -1 for an undeclared port. */
+  int (*topic_class)(void* ctx, const char* port);
   /* Host clock in nanoseconds (wall clock, or the replay clock under `clock: replay`). */
   int64_t (*now_ns)(void* ctx);
   void (*log)(void* ctx, beckon_log_level level, const char* message);

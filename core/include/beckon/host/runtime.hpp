@@ -143,6 +143,7 @@ class Instance {
   static const char* api_param(void* ctx, const char* name);
   static const char* api_topic_name(void* ctx, const char* port);
   static const void* api_topic_qos(void* ctx, const char* port);
+  static int api_topic_class(void* ctx, const char* port);
   static std::int64_t api_now_ns(void* ctx);
   static void api_log(void* ctx, beckon_log_level level, const char* message);
   static std::uint64_t api_add_timer(void* ctx, std::int64_t period_ns, int one_shot, beckon_callback cb, void* user);
@@ -214,7 +215,6 @@ class Runtime {
   void log(const std::string& who, beckon_log_level level, const std::string& message);
   void report_health(const Instance& instance);
   void input_finished(const std::string& who);
-  void wake();  // an instance has new work (replay scheduler / main loop)
   const QosOverride* qos_override(const std::string& topic) const;
 
  private:

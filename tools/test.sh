@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Set-up, build and the whole test suite; then the unit tests and the conformance kit again in
+# an AddressSanitizer + UndefinedBehaviorSanitizer build. This is what CI runs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/setup.sh
+export CYCLONEDDS_URI=file://$PWD/tools/cyclonedds-loopback.xml
+
+bash tools/build.sh
+ctest --test-dir build --output-on-failure -j2
+
+echo "== ASan + UBSan build =="
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DBECKON_SANITIZE=ON -DBECKON_BUILD_BENCH=OFF >/dev/null
+cmake --build build-asan -j2
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-asan --output-on-failure -j2 -L 'unit|conformance'
