@@ -1,1 +1,4 @@
 # Bundled plugins, one folder each, grouped by kind.
+add_subdirectory(sensors/text_console)
+add_subdirectory(recognizers/intent_keywords)
+add_subdirectory(backends/diffdrive_sim)

@@ -363,8 +363,17 @@ CheckResult check_hostile_input(const host::Registry& registry, const beckon_typ
   writers.publish(kSamples, hostile);
   rt.spin(0.2);
   const auto s = rt.status().front();
+  // Only types with a floating-point field can carry the NaN that command ports must reject.
+  const auto carries_nan = [](const InputWriters::Input& in) {
+    std::vector<std::byte> zero(in.type->descriptor->m_size);
+    std::vector<std::byte> sample(in.type->descriptor->m_size);
+    in.type->from_json(hostile(in.type->to_json(zero.data())), sample.data());
+    const bool finite = in.type->all_finite(sample.data());
+    dds_sample_free(sample.data(), in.type->descriptor, DDS_FREE_CONTENTS);
+    return !finite;
+  };
   std::size_t command_inputs = 0;
-  for (const auto& in : writers.inputs) command_inputs += in.command ? 1 : 0;
+  for (const auto& in : writers.inputs) command_inputs += in.command && carries_nan(in) ? 1 : 0;
   if (!s.error.empty()) {
     // The plugin threw: the check is that the host contained it and said so on beckon/health.
     bool reported = false;

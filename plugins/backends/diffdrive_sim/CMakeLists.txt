@@ -1,0 +1,1 @@
+beckon_add_plugin(diffdrive_sim SOURCES diffdrive_sim.cpp)

@@ -1,0 +1,1 @@
+beckon_add_plugin(intent_keywords SOURCES intent_keywords.cpp)
