@@ -29,6 +29,8 @@ if(BECKON_WERROR)
   list(APPEND BECKON_WARNINGS -Werror)
 endif()
 if(BECKON_SANITIZE)
+  # GCC 12 reports false maybe-uninitialized warnings inside <regex> under ASan.
+  list(APPEND BECKON_WARNINGS -Wno-maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

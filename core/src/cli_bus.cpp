@@ -254,16 +254,21 @@ int cmd_pub(const Args& args) {
   dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 10);
   Entity writer(dds_create_writer(participant.get(), topic.get(), qos.get(), nullptr));
-  // Give known readers time to match so the first sample is not lost.
-  const bool expect_reader =
+  // Give known readers time to match so the first sample is not lost. With --type nothing was
+  // discovered, so there may be readers all the same: wait for one as well.
+  const bool expect_reader = args.has("--type") ||
       std::any_of(seen.begin(), seen.end(), [&](const Endpoint& e) { return e.topic == topic_name && !e.writer; });
   const auto match_deadline = Clock::now() + std::chrono::seconds(3);
   dds_publication_matched_status_t st{};
+  bool matched = false;
   while (expect_reader && Clock::now() < match_deadline) {
     dds_get_publication_matched_status(writer.get(), &st);
-    if (st.current_count > 0) break;
+    if ((matched = st.current_count > 0)) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  // A reader learns of this writer about when the writer learns of it, and a best-effort reader
+  // drops what arrives before: a moment's grace lets the match complete both ways.
+  if (matched) std::this_thread::sleep_for(std::chrono::milliseconds(200));
   int rc = 0;
   const auto period = std::chrono::duration<double>(1.0 / rate);
   auto next = Clock::now();
@@ -276,8 +281,10 @@ int cmd_pub(const Args& args) {
     next += std::chrono::duration_cast<Clock::duration>(period);
     if (count == 0 || i + 1 < count) std::this_thread::sleep_until(next);
   }
-  // Let reliable delivery finish before the writer goes.
+  // Let reliable delivery finish before the writer goes. Best-effort readers never acknowledge,
+  // and one matched just now may still wait for a heartbeat to take the sample: a moment more.
   dds_wait_for_acks(writer.get(), DDS_SECS(2));
+  if (matched) std::this_thread::sleep_for(std::chrono::milliseconds(300));
   dds_sample_free(sample, type->descriptor, DDS_FREE_CONTENTS);
   return rc;
 }

@@ -204,8 +204,13 @@ int cmd_inspect(const Args& args) {
               << "      " << (p.description ? p.description : "") << "\n"
               << "      default: " << format_default(p);
     if (!std::isnan(p.min) || !std::isnan(p.max)) {
-      std::cout << "   range: [" << (std::isnan(p.min) ? "-inf" : std::to_string(p.min)) << ", "
-                << (std::isnan(p.max) ? "inf" : std::to_string(p.max)) << "]";
+      const auto bound = [](double v, const char* none) {
+        std::ostringstream s;
+        if (std::isnan(v)) s << none;
+        else s << v;
+        return s.str();
+      };
+      std::cout << "   range: [" << bound(p.min, "-inf") << ", " << bound(p.max, "inf") << "]";
     }
     if (p.unit && *p.unit) std::cout << "   unit: " << p.unit;
     if (p.allowed) {

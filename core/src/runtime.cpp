@@ -1,5 +1,7 @@
 #include "beckon/host/runtime.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -32,6 +34,30 @@ const char* level_name(beckon_log_level level) {
     case BECKON_LOG_ERROR: return "ERROR";
   }
   return "?";
+}
+
+// Under the replay clock the deployment must hear nobody else, or another process on the same
+// domain would change its traffic: loopback only, and a discovery tag (Cyclone's Discovery/Tag,
+// which remote participants must match) unique to this process.
+std::string isolated_domain_xml() {
+  return "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+         "<AllowMulticast>false</AllowMulticast></General>"
+         "<Discovery><ParticipantIndex>none</ParticipantIndex><Tag>beckon-replay-" +
+         std::to_string(getpid()) + "</Tag></Discovery>";
+}
+
+// One isolated domain per id and process, shared by the runtimes that use it (deleting a domain
+// deletes every participant in it).
+std::shared_ptr<Entity> acquire_isolated_domain(int id) {
+  static std::mutex mutex;
+  static std::map<int, std::weak_ptr<Entity>> domains;
+  std::lock_guard lock(mutex);
+  if (auto existing = domains[id].lock()) return existing;
+  const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(id), isolated_domain_xml().c_str());
+  if (d < 0) return nullptr;  // the domain already exists in this process with its own settings
+  auto domain = std::make_shared<Entity>(d);
+  domains[id] = domain;
+  return domain;
 }
 
 constexpr double kCommandLifespanS = 1.0;  // stale commands are dropped, never executed late
@@ -163,13 +189,16 @@ void Instance::set_state(State s) {
   runtime_.report_health(*this);
 }
 
+// The executor waits on each reader's DATA_AVAILABLE status (api_add_reader sets the mask), not
+// on its readcondition: on Cyclone 0.10.2 a waitset woken through a readcondition costs about
+// 10 us more per delivered sample (bench/bus_bench; 6.6 vs 17 us one-way between two threads).
 void Instance::attach_readers(bool attach) {
   for (const Reader& r : readers_) {
     if (r.removed) continue;
     if (attach)
-      dds_waitset_attach(waitset_.get(), r.condition, static_cast<dds_attach_t>(r.reader));
+      dds_waitset_attach(waitset_.get(), r.reader, static_cast<dds_attach_t>(r.reader));
     else
-      dds_waitset_detach(waitset_.get(), r.condition);
+      dds_waitset_detach(waitset_.get(), r.reader);
   }
 }
 
@@ -207,6 +236,10 @@ Outcome Instance::transition_here(Transition t) {
   if (outcome == Outcome::error) {
     fail(std::string(to_string(t)) + " failed: " + (*err ? err : "no reason given"));
     return Outcome::error;
+  }
+  if (t == Transition::configure && outcome == Outcome::success) {
+    std::lock_guard lock(task_mutex_);
+    last_error_.clear();  // configured afresh: healthy again (Health.error is empty when healthy)
   }
   set_state(after(from, t, outcome));
   return outcome;
@@ -288,7 +321,9 @@ bool Instance::fire_due_timers() {
     if (t.one_shot)
       timers_.erase(it);
     else
-      it->second.deadline = std::max(t.deadline + t.period, now - t.period);  // no burst after a stall
+      // Late by a whole period or more (a stall, or the instance was inactive): this call
+      // catches up once and the period restarts from now, never a burst of calls.
+      it->second.deadline = t.deadline + t.period > now ? t.deadline + t.period : now + t.period;
     char err[1024] = "";
     int rc = -1;
     try {
@@ -364,21 +399,31 @@ void Instance::stop_thread() {
 void Instance::loop() {
   constexpr std::size_t kMaxTriggered = 64;
   dds_attach_t triggered[kMaxTriggered];
+  // A take resets DATA_AVAILABLE, so samples a callback left behind wake nobody: the reader's
+  // readcondition (still true while samples remain) marks them, and the next turn handles them.
+  bool backlog = false;
   while (!stopping_) {
     dds_duration_t timeout = DDS_MSECS(500);
     if (const auto next = next_deadline()) {
       const std::int64_t wait = *next - runtime_.clock().monotonic_ns();
       timeout = std::clamp<std::int64_t>(wait, 0, timeout);
     }
+    if (backlog) timeout = 0;
     const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered, kMaxTriggered, timeout);
     bool guard = false;
     dds_take_guardcondition(guard_.get(), &guard);
     run_tasks();
-    for (dds_return_t i = 0; i < n && state_ == State::active; ++i) {
-      if (triggered[i] == 0) continue;
-      const auto reader = static_cast<dds_entity_t>(triggered[i]);
-      for (std::size_t j = 0; j < readers_.size(); ++j)
-        if (readers_[j].reader == reader) dispatch_reader(readers_[j]);
+    const bool had_backlog = std::exchange(backlog, false);
+    for (std::size_t j = 0; j < readers_.size() && state_ == State::active; ++j) {
+      if (readers_[j].removed) continue;
+      const dds_entity_t reader = readers_[j].reader, condition = readers_[j].condition;
+      bool ready = had_backlog && dds_triggered(condition) > 0;
+      for (dds_return_t i = 0; i < n && !ready; ++i) ready = static_cast<dds_entity_t>(triggered[i]) == reader;
+      if (!ready) continue;
+      dispatch_reader(readers_[j]);  // may add or remove readers, or fail()
+      if (state_ == State::active && j < readers_.size() && readers_[j].reader == reader &&
+          !readers_[j].removed && dds_triggered(condition) > 0)
+        backlog = true;
     }
     if (state_ == State::active) fire_due_timers();
     readers_.erase(std::remove_if(readers_.begin(), readers_.end(), [](const Reader& r) { return r.removed; }),
@@ -434,9 +479,10 @@ int Instance::api_add_reader(void* ctx, std::int32_t reader, beckon_callback cb,
   auto* self = static_cast<Instance*>(ctx);
   const dds_entity_t cond = dds_create_readcondition(reader, DDS_ANY_STATE);
   if (cond < 0) return -1;
+  dds_set_status_mask(reader, DDS_DATA_AVAILABLE_STATUS);  // what the executor waits on (attach_readers)
   self->readers_.push_back(Reader{reader, cond, cb, user, false});
   if (self->state_ == State::active)
-    dds_waitset_attach(self->waitset_.get(), cond, static_cast<dds_attach_t>(reader));
+    dds_waitset_attach(self->waitset_.get(), reader, static_cast<dds_attach_t>(reader));
   return 0;
 }
 
@@ -444,7 +490,7 @@ void Instance::api_remove_reader(void* ctx, std::int32_t reader) {
   auto* self = static_cast<Instance*>(ctx);
   for (Reader& r : self->readers_) {
     if (r.reader != reader || r.removed) continue;
-    dds_waitset_detach(self->waitset_.get(), r.condition);
+    dds_waitset_detach(self->waitset_.get(), r.reader);
     dds_delete(r.condition);
     r.removed = true;  // erased after the current dispatch loop, never while iterating
   }
@@ -478,6 +524,7 @@ void Instance::api_input_finished(void* ctx) {
 // ---------------------------------------------------------------------------------------------
 Runtime::Runtime(Deployment deployment, Options options)
     : deployment_(std::move(deployment)), options_(std::move(options)), clock_(deployment_.clock) {
+  if (deployment_.clock == ClockMode::replay) isolated_domain_ = acquire_isolated_domain(deployment_.domain);
   participant_ = Entity(dds_create_participant(static_cast<dds_domainid_t>(deployment_.domain), nullptr, nullptr));
   if (participant_.get() < 0)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(deployment_.domain) +
@@ -513,7 +560,8 @@ Runtime::Runtime(Deployment deployment, Options options)
 
 Runtime::~Runtime() {
   stop();
-  instances_.clear();  // objects destroyed before their libraries (held by the deployment) go
+  // In reverse config order, and before their libraries (held by the deployment) go.
+  while (!instances_.empty()) instances_.pop_back();
 }
 
 void Runtime::install_signal_handlers() {
@@ -565,7 +613,9 @@ void Runtime::input_finished(const std::string& who) {
   std::lock_guard lock(finish_mutex_);
   const std::int64_t at = clock_.monotonic_ns() + static_cast<std::int64_t>(deployment_.linger_s * 1e9);
   if (!finish_at_ns_ || at < *finish_at_ns_) finish_at_ns_ = at;
-  log(who, BECKON_LOG_INFO, "input finished; stopping in " + std::to_string(deployment_.linger_s) + " s");
+  std::ostringstream msg;
+  msg << "input finished; stopping in " << deployment_.linger_s << " s";
+  log(who, BECKON_LOG_INFO, msg.str());
 }
 
 bool Runtime::start() {

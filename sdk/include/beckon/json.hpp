@@ -318,7 +318,7 @@ class JsonParser {
         case 'n': out += '\n'; break;
         case 'r': out += '\r'; break;
         case 't': out += '\t'; break;
-        case 'u': append_utf8(out, parse_hex4()); break;
+        case 'u': append_utf8(out, parse_code_point()); break;
         default: fail(std::string("bad escape '\\") + e + "'");
       }
     }
@@ -338,14 +338,31 @@ class JsonParser {
     return v;
   }
 
+  // After "\u": one code point, from a surrogate pair when outside the BMP.
+  unsigned parse_code_point() {
+    const unsigned cp = parse_hex4();
+    if (cp >= 0xDC00 && cp <= 0xDFFF) fail("unpaired surrogate in \\u escape");
+    if (cp < 0xD800 || cp > 0xDBFF) return cp;
+    if (text_.substr(pos_, 2) != "\\u") fail("unpaired surrogate in \\u escape");
+    pos_ += 2;
+    const unsigned low = parse_hex4();
+    if (low < 0xDC00 || low > 0xDFFF) fail("unpaired surrogate in \\u escape");
+    return 0x10000 + ((cp - 0xD800) << 10) + (low - 0xDC00);
+  }
+
   static void append_utf8(std::string& out, unsigned cp) {
     if (cp < 0x80) {
       out += static_cast<char>(cp);
     } else if (cp < 0x800) {
       out += static_cast<char>(0xC0 | (cp >> 6));
       out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else {
+    } else if (cp < 0x10000) {
       out += static_cast<char>(0xE0 | (cp >> 12));
+      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+      out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else {
+      out += static_cast<char>(0xF0 | (cp >> 18));
+      out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
       out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
       out += static_cast<char>(0x80 | (cp & 0x3F));
     }

@@ -287,7 +287,12 @@ class Plugin {
   TimerId every(nanoseconds period, std::function<void()> fn) { return add_timer(period, false, std::move(fn)); }
   TimerId after(nanoseconds delay, std::function<void()> fn) { return add_timer(delay, true, std::move(fn)); }
   void cancel(TimerId id) {
-    if (timers_.erase(id)) host_.cancel_timer(host_.ctx, id);
+    if (!timers_.count(id)) return;
+    host_.cancel_timer(host_.ctx, id);
+    if (id == firing_)
+      cancelled_while_firing_ = true;  // its function is running; Timer::fire erases it after
+    else
+      timers_.erase(id);
   }
 
   // Run fn on this instance's executor; safe from any thread (e.g. a blocking stdin reader).
@@ -367,9 +372,30 @@ class Plugin {
   };
 
   struct Timer {
+    Plugin* owner = nullptr;
+    TimerId id = 0;
+    bool one_shot = false;
     std::function<void()> fn;
+
     static int fire(void* user, char* err, std::size_t errlen) {
-      return guarded([&] { static_cast<Timer*>(user)->fn(); }, "timer", err, errlen);
+      auto* timer = static_cast<Timer*>(user);
+      Plugin& owner = *timer->owner;
+      const TimerId id = timer->id;
+      if (timer->one_shot) {
+        // The host forgets a one-shot timer once it fires; so does the plugin, after the call.
+        std::unique_ptr<Timer> done = std::move(owner.timers_.at(id));
+        owner.timers_.erase(id);
+        return guarded([&] { done->fn(); }, "timer", err, errlen);
+      }
+      // A periodic timer may cancel itself from its own callback: erase it only afterwards.
+      owner.firing_ = id;
+      const int rc = guarded([&] { timer->fn(); }, "timer", err, errlen);
+      owner.firing_ = 0;
+      if (owner.cancelled_while_firing_) {
+        owner.cancelled_while_firing_ = false;
+        owner.timers_.erase(id);
+      }
+      return rc;
     }
   };
 
@@ -421,8 +447,11 @@ class Plugin {
 
   TimerId add_timer(nanoseconds period, bool one_shot, std::function<void()> fn) {
     auto timer = std::make_unique<Timer>();
+    timer->owner = this;
+    timer->one_shot = one_shot;
     timer->fn = std::move(fn);
     const TimerId id = host_.add_timer(host_.ctx, period.count(), one_shot ? 1 : 0, &Timer::fire, timer.get());
+    timer->id = id;
     timers_[id] = std::move(timer);
     return id;
   }
@@ -466,6 +495,8 @@ class Plugin {
   std::vector<dds_entity_t> writers_;
   std::vector<std::unique_ptr<SubscriptionBase>> subscriptions_;
   std::map<TimerId, std::unique_ptr<Timer>> timers_;
+  TimerId firing_ = 0;  // the periodic timer whose callback is running, if any
+  bool cancelled_while_firing_ = false;
   std::mutex posted_mutex_;
   std::deque<std::function<void()>> posted_;
 };
@@ -568,11 +599,14 @@ struct Registrar {
 #define BECKON_CONCAT_INNER(a, b) a##b
 #define BECKON_CONCAT(a, b) BECKON_CONCAT_INNER(a, b)
 
+// The library's entry point. An inline function, so every source file of a plugin may define it
+// (the linker keeps one copy per library), and `used`, so it is emitted although nothing in the
+// library calls it.
+extern "C" BECKON_EXPORT inline __attribute__((used)) const beckon_library_desc* beckon_plugin_library(void) {
+  return ::beckon::detail::library().descriptor();
+}
+
 // Register a plugin class (derived from beckon::Plugin, with a static info()). Several classes in
-// one library may each be registered; the entry point is defined once (weak) for the library.
-#define BECKON_PLUGIN(CLASS)                                                                  \
-  static const ::beckon::detail::Registrar<CLASS> BECKON_CONCAT(beckon_registrar_, __LINE__); \
-  extern "C" BECKON_EXPORT __attribute__((weak)) const beckon_library_desc*                   \
-  beckon_plugin_library(void) {                                                               \
-    return ::beckon::detail::library().descriptor();                                          \
-  }
+// one library may each be registered, in one source file or in several.
+#define BECKON_PLUGIN(CLASS) \
+  static const ::beckon::detail::Registrar<CLASS> BECKON_CONCAT(beckon_registrar_, __LINE__);

@@ -225,6 +225,7 @@ class Runtime {
   Deployment deployment_;
   Options options_;
   Clock clock_;
+  std::shared_ptr<Entity> isolated_domain_;  // replay: a domain that hears no other process
   Entity participant_;
   Entity health_topic_;
   Entity health_writer_;
