@@ -1,1 +1,26 @@
-# (being written)
+# Unit tests: the host library and SDK in-process, with the test plugins from tests/plugins.
+# One binary per area; each gets its own DDS domain so binaries run in parallel without hearing
+# each other (topic names carry the process id as well).
+set(BECKON_UNIT_TESTS)
+
+function(beckon_unit_test name domain)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE beckon_host GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS} Threads::Threads)
+  target_compile_options(${name} PRIVATE ${BECKON_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}"
+    BECKON_BUILD_PLUGIN_DIR="${BECKON_PLUGIN_OUTPUT_DIR}"
+    BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BECKON_TEST_DOMAIN=${domain})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  add_dependencies(${name} ${BECKON_TEST_PLUGINS})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${BECKON_TEST_ENV}" TIMEOUT 120 LABELS unit)
+endfunction()
+
+beckon_unit_test(unit_config 150 test_config.cpp)
+beckon_unit_test(unit_loader 151 test_loader.cpp)
+beckon_unit_test(unit_lifecycle 152 test_lifecycle.cpp)
+beckon_unit_test(unit_runtime 153 test_runtime.cpp)
+beckon_unit_test(unit_json 154 test_json.cpp)
+beckon_unit_test(unit_concurrency 155 test_concurrency.cpp)

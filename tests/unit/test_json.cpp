@@ -1,0 +1,359 @@
+// The JSON value (json.hpp) and the bus types' JSON codecs (msgs.cpp).
+#include <cmath>
+#include <set>
+
+#include "beckon/json.hpp"
+#include "beckon/msgs.hpp"
+#include "test_util.hpp"
+
+namespace beckon::test {
+namespace {
+
+// --- json.hpp --------------------------------------------------------------------------------
+
+TEST(Json, ParseDumpRoundTrip) {
+  const std::string text =
+      R"({"a":[1,-2,3.5,1e-07,true,false,null],"s":"q\"b\\s/\b\f\n\r\t\u0001 é€","o":{},"e":[],)"
+      R"("n":{"deep":{"er":[{"x":-0.25}]}},"big":9007199254740993,"neg":-9223372036854775808})";
+  const Json v = Json::parse(text);
+  const std::string once = v.dump();
+  const Json again = Json::parse(once);
+  EXPECT_EQ(again, v);
+  EXPECT_EQ(again.dump(), once);
+  EXPECT_EQ(v.at("s").as_string(), std::string("q\"b\\s/\b\f\n\r\t\x01 \xC3\xA9\xE2\x82\xAC"));
+  EXPECT_EQ(v.at("big").as_int(), 9007199254740993LL);  // integers stay exact, not doubles
+  EXPECT_EQ(v.at("neg").as_int(), std::numeric_limits<std::int64_t>::min());
+  EXPECT_EQ(v.at("a").as_array().size(), 7u);
+  EXPECT_DOUBLE_EQ(v.at("n").at("deep").at("er").as_array()[0].at("x").as_double(), -0.25);
+}
+
+TEST(Json, Escapes) {
+  EXPECT_EQ(Json::parse(R"("\"\\\/\b\f\n\r\t")").as_string(), "\"\\/\b\f\n\r\t");
+  EXPECT_EQ(Json::parse(R"("\u0041\u00e9\u20AC")").as_string(), "A\xC3\xA9\xE2\x82\xAC");
+  // Outside the BMP JSON uses a surrogate pair; it must become one 4-byte UTF-8 sequence.
+  EXPECT_EQ(Json::parse(R"("\ud83d\ude00")").as_string(), "\xF0\x9F\x98\x80");
+  EXPECT_EQ(Json::parse(R"("x\uD834\uDD1Ey")").as_string(), "x\xF0\x9D\x84\x9Ey");
+  // Raw UTF-8 passes through untouched, both ways.
+  EXPECT_EQ(Json::parse("\"\xF0\x9F\x98\x80\"").as_string(), "\xF0\x9F\x98\x80");
+  EXPECT_EQ(Json("\xF0\x9F\x98\x80").dump(), "\"\xF0\x9F\x98\x80\"");
+  // A lone surrogate is not a character.
+  EXPECT_THROW(Json::parse(R"("\ud83d")"), JsonError);
+  EXPECT_THROW(Json::parse(R"("\ud83dx")"), JsonError);
+  EXPECT_THROW(Json::parse(R"("\ude00")"), JsonError);
+  // Writing: quotes, backslashes and control characters are escaped; '/' need not be.
+  EXPECT_EQ(Json("a\"b\\c/d\ne\tf\rg").dump(), R"("a\"b\\c/d\ne\tf\rg")");
+  EXPECT_EQ(Json(std::string("\x01\x1f\b\f", 4)).dump(), R"("\u0001\u001f\u0008\u000c")");
+  // Every byte below 0x20 survives a round trip.
+  std::string all;
+  for (int c = 1; c < 0x20; ++c) all += static_cast<char>(c);
+  EXPECT_EQ(Json::parse(Json(all).dump()).as_string(), all);
+}
+
+TEST(Json, DumpIsDeterministic) {
+  Json o = Json::object();
+  o["zebra"] = Json(1);
+  o["apple"] = Json(2);
+  o["mango"] = Json::array();
+  o["mango"].push_back(Json(0.1));
+  EXPECT_EQ(o.dump(), R"({"zebra":1,"apple":2,"mango":[0.1]})");  // insertion order, no spaces
+  EXPECT_EQ(o.dump(), Json::parse(o.dump()).dump());
+  o["zebra"] = Json(3);  // replacing keeps the position
+  EXPECT_EQ(o.dump(), R"({"zebra":3,"apple":2,"mango":[0.1]})");
+  // Numbers: shortest round-trip form; reals always look like reals.
+  EXPECT_EQ(Json(1.0).dump(), "1.0");
+  EXPECT_EQ(Json(-0.0).dump(), "-0.0");
+  EXPECT_EQ(Json(0.1).dump(), "0.1");
+  EXPECT_EQ(Json(1.0 / 3).dump(), "0.3333333333333333");
+  EXPECT_EQ(Json(1e21).dump(), "1e+21");
+  EXPECT_EQ(Json(5e-324).dump(), "5e-324");
+  EXPECT_EQ(Json(42).dump(), "42");
+  EXPECT_EQ(Json(-7LL).dump(), "-7");
+  EXPECT_EQ(Json(true).dump(), "true");
+  EXPECT_EQ(Json().dump(), "null");
+  // Every double comes back bit-exact.
+  for (double d : {0.1, 1.0 / 3, 2.0 / 3, 1e-300, 1.7976931348623157e308, 123456.789, -2.5e-8}) {
+    EXPECT_EQ(Json::parse(Json(d).dump()).as_double(), d) << Json(d).dump();
+  }
+  // JSON has no NaN or infinity: they are written as strings rather than lost.
+  EXPECT_EQ(Json(std::nan("")).dump(), R"("NaN")");
+  EXPECT_EQ(Json(INFINITY).dump(), R"("Infinity")");
+  EXPECT_EQ(Json(-INFINITY).dump(), R"("-Infinity")");
+}
+
+TEST(Json, KindsAndAccessors) {
+  EXPECT_TRUE(Json::parse("3").is_integer());
+  EXPECT_TRUE(Json::parse("3.0").kind() == Json::Kind::real);
+  EXPECT_TRUE(Json::parse("3e2").kind() == Json::Kind::real);
+  EXPECT_EQ(Json::parse("3.0").dump(), "3.0");
+  EXPECT_EQ(Json::parse("2.0").as_int(), 2);
+  EXPECT_THROW(Json::parse("2.5").as_int(), JsonError);
+  EXPECT_DOUBLE_EQ(Json::parse("2").as_double(), 2.0);
+  EXPECT_THROW(Json("x").as_double(), JsonError);
+  EXPECT_THROW(Json(1).as_string(), JsonError);
+  EXPECT_THROW(Json::parse("{}").at("missing"), JsonError);
+  EXPECT_EQ(Json::parse("{}").find("missing"), nullptr);
+  EXPECT_EQ(Json::parse(R"({"a":1})").size(), 1u);
+  EXPECT_EQ(Json::parse("[1,2,3]").size(), 3u);
+  EXPECT_NE(Json(1), Json(1.0));  // integer and real are different values
+  try {
+    Json(1).as_string();
+  } catch (const JsonError& e) {
+    EXPECT_STREQ(e.what(), "expected a string, got integer");
+  }
+}
+
+TEST(Json, ParseErrors) {
+  for (const char* bad : {"", "   ", "{", "[1 2]", "[1,]", R"({"a":1,})", R"({"a" 1})", R"({a:1})",
+                          R"("abc)", "tru", "nul", "1 2", "+1", "-", "1.2.3", "01x", R"("\x")", R"("\u12")",
+                          R"("\u12g4")", "\"a\nb\"", R"({"a":1,"a":2})", "[1]]"}) {
+    EXPECT_THROW(Json::parse(bad), JsonError) << "accepted: " << bad;
+  }
+  try {
+    Json::parse("[1, 2, oops]");
+    ADD_FAILURE();
+  } catch (const JsonError& e) {
+    EXPECT_NE(std::string(e.what()).find("JSON column 8"), std::string::npos) << e.what();
+  }
+  std::string deep(100, '[');
+  deep += std::string(100, ']');
+  EXPECT_THROW(Json::parse(deep), JsonError);  // nesting is bounded
+  std::string ok(60, '[');
+  ok += std::string(60, ']');
+  EXPECT_NO_THROW(Json::parse(ok));
+}
+
+// --- bus type codecs ---------------------------------------------------------------------------
+
+// Owns one zeroed sample of a registered type.
+class RawSample {
+ public:
+  explicit RawSample(const TypeSupport& t) : t_(t), p_(dds_alloc(t.descriptor->m_size)) {}
+  ~RawSample() { dds_sample_free(p_, t_.descriptor, DDS_FREE_ALL); }
+  RawSample(const RawSample&) = delete;
+  RawSample& operator=(const RawSample&) = delete;
+  void* get() { return p_; }
+
+ private:
+  const TypeSupport& t_;
+  void* p_;
+};
+
+// Gives every leaf of a JSON skeleton (the encoding of a zeroed sample) a distinct value.
+Json fill(const Json& skeleton, int& n) {
+  switch (skeleton.kind()) {
+    case Json::Kind::integer: return Json(static_cast<long long>(++n % 90 + 1));
+    case Json::Kind::real: return Json(0.25 * ++n - 3.0);
+    case Json::Kind::string: return Json("s" + std::to_string(++n) + " \"q\" \\ \n\t\x01 \xC3\xA9 /");
+    case Json::Kind::boolean: return Json(++n % 2 == 0);
+    case Json::Kind::array: {
+      Json out = Json::array();
+      for (const Json& item : skeleton.as_array()) out.push_back(fill(item, n));
+      return out;
+    }
+    case Json::Kind::object: {
+      Json out = Json::object();
+      for (const auto& [k, v] : skeleton.as_object()) out[k] = fill(v, n);
+      return out;
+    }
+    case Json::Kind::null: return Json();
+  }
+  return Json();
+}
+
+// Sequences are empty in a zeroed sample; give them elements.
+void fill_sequences(std::string_view type, Json& v) {
+  Json slots = Json::parse(R"([{"key":"room","value":"kitchen"},{"key":"distance","value":"3"}])");
+  if (type == "beckon::msg::Intent") {
+    v["slots"] = slots;
+    v["modalities"] = Json::parse(R"(["text","speech","gesture"])");
+  } else if (type == "beckon::msg::Utterance") {
+    v["slots"] = slots;
+  } else if (type == "beckon::msg::Ping") {
+    v["payload"] = Json::parse("[0,1,127,255]");
+    v["sent_ns"] = Json(-1234567890123LL);
+  } else if (type == "beckon::msg::Health") {
+    v["rejected"] = Json(4294967295LL);  // uint32 max
+    v["heartbeat"] = Json(9007199254740993LL);
+  }
+}
+
+Json skeleton_of(const TypeSupport& t) {
+  RawSample zero(t);
+  return t.to_json(zero.get());
+}
+
+// The path of the first real-number leaf, or empty when the type has none.
+bool first_real(Json& v, std::vector<Json*>& path) {
+  if (v.kind() == Json::Kind::real) {
+    path.push_back(&v);
+    return true;
+  }
+  if (v.is_array())
+    for (Json& item : v.as_array())
+      if (first_real(item, path)) return true;
+  if (v.is_object())
+    for (auto& [k, item] : v.as_object())
+      if (first_real(item, path)) return true;
+  return false;
+}
+
+TEST(Codec, RegistryIsComplete) {
+  const auto& types = all_types();
+  EXPECT_EQ(types.size(), 17u);
+  std::set<std::string_view> names;
+  for (const TypeSupport* t : types) {
+    EXPECT_TRUE(names.insert(t->name).second) << "twice: " << t->name;
+    EXPECT_EQ(find_type(t->name), t);
+    ASSERT_NE(t->descriptor, nullptr);
+    EXPECT_EQ(std::string_view(t->descriptor->m_typename), t->name);  // the IDL's own name
+  }
+  EXPECT_EQ(find_type("beckon::msg::Intent")->descriptor, &beckon_msg_Intent_desc);
+  EXPECT_EQ(find_type("geometry_msgs::msg::dds_::Twist_")->descriptor, &geometry_msgs_msg_dds__Twist__desc);
+  EXPECT_EQ(find_type("beckon::msg::Nope"), nullptr);
+  EXPECT_EQ(find_type(""), nullptr);
+  EXPECT_EQ(find_type(MsgTraits<beckon_msg_Health>::name)->descriptor, MsgTraits<beckon_msg_Health>::descriptor());
+}
+
+TEST(Codec, RoundTripEveryType) {
+  for (const TypeSupport* t : all_types()) {
+    SCOPED_TRACE(std::string(t->name));
+    int n = 0;
+    Json filled = fill(skeleton_of(*t), n);
+    fill_sequences(t->name, filled);
+    ASSERT_NE(filled, skeleton_of(*t));  // every leaf has a non-zero value now
+    RawSample sample(*t);
+    ASSERT_NO_THROW(t->from_json(filled, sample.get()));
+    const Json back = t->to_json(sample.get());
+    EXPECT_EQ(back, filled) << "in:  " << filled.dump() << "\nout: " << back.dump();
+    EXPECT_EQ(back.dump(), filled.dump());
+    EXPECT_EQ(Json::parse(back.dump()), filled);
+    EXPECT_TRUE(t->all_finite(sample.get()));
+  }
+}
+
+TEST(Codec, MissingMembersAreZeroAndStringsNeverNull) {
+  for (const TypeSupport* t : all_types()) {
+    SCOPED_TRACE(std::string(t->name));
+    RawSample sample(*t);
+    ASSERT_NO_THROW(t->from_json(Json::object(), sample.get()));
+    EXPECT_EQ(t->to_json(sample.get()), skeleton_of(*t));
+  }
+  Sample<beckon_msg_Intent> intent;
+  find_type("beckon::msg::Intent")->from_json(Json::parse(R"({"action":"stop"})"), intent.get());
+  ASSERT_NE(intent->text, nullptr);
+  ASSERT_NE(intent->header.frame_id_, nullptr);
+  EXPECT_STREQ(intent->text, "");
+  EXPECT_STREQ(intent->action, "stop");
+}
+
+TEST(Codec, UnknownFieldIsAnErrorNamingIt) {
+  for (const TypeSupport* t : all_types()) {
+    SCOPED_TRACE(std::string(t->name));
+    Json v = skeleton_of(*t);
+    v["no_such_field"] = Json(1);
+    RawSample sample(*t);
+    try {
+      t->from_json(v, sample.get());
+      ADD_FAILURE() << "accepted an unknown field";
+    } catch (const JsonError& e) {
+      EXPECT_NE(std::string(e.what()).find("no_such_field"), std::string::npos) << e.what();
+    }
+  }
+  // Deeper down, the error gives the path.
+  const TypeSupport& intent = *find_type("beckon::msg::Intent");
+  RawSample s(intent);
+  try {
+    intent.from_json(Json::parse(R"({"header":{"stamp":{"secs":1}}})"), s.get());
+    ADD_FAILURE() << "accepted header.stamp.secs";
+  } catch (const JsonError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("header.stamp"), std::string::npos) << what;
+    EXPECT_NE(what.find("'secs'"), std::string::npos) << what;
+  }
+  RawSample s2(intent);
+  try {
+    intent.from_json(Json::parse(R"({"slots":[{"key":"a","value":"b"},{"key":"c","valu":"d"}]})"), s2.get());
+    ADD_FAILURE() << "accepted slots[1].valu";
+  } catch (const JsonError& e) {
+    EXPECT_NE(std::string(e.what()).find("slots[1]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'valu'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Codec, WrongValuesAreErrorsNamingTheField) {
+  const auto error_of = [](std::string_view type, const char* json) -> std::string {
+    const TypeSupport* found = find_type(type);
+    if (!found) return "(no such type)";
+    const TypeSupport& t = *found;
+    RawSample s(t);
+    try {
+      t.from_json(Json::parse(json), s.get());
+    } catch (const JsonError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  EXPECT_NE(error_of("beckon::msg::Intent", R"({"confidence":"high"})").find("confidence"), std::string::npos);
+  EXPECT_NE(error_of("beckon::msg::Intent", R"({"action":3})").find("action"), std::string::npos);
+  EXPECT_NE(error_of("beckon::msg::Intent", R"({"modalities":"text"})").find("modalities"), std::string::npos);
+  EXPECT_NE(error_of("beckon::msg::Intent", R"([])").find("expected an object"), std::string::npos);
+  EXPECT_NE(error_of("builtin_interfaces::msg::dds_::Time_", R"({"nanosec":-1})").find("nanosec"), std::string::npos);
+  EXPECT_NE(error_of("builtin_interfaces::msg::dds_::Time_", R"({"sec":3000000000})").find("out of range"), std::string::npos);
+  EXPECT_NE(error_of("builtin_interfaces::msg::dds_::Time_", R"({"sec":1.5})").find("sec"), std::string::npos);
+  EXPECT_NE(error_of("beckon::msg::Ping", R"({"payload":[256]})").find("payload[0]"), std::string::npos);
+  const std::string short_cov = error_of("nav_msgs::msg::dds_::Odometry_", R"({"pose":{"covariance":[1,2]}})");
+  EXPECT_NE(short_cov.find("pose.covariance"), std::string::npos) << short_cov;
+  EXPECT_NE(short_cov.find("36"), std::string::npos) << short_cov;
+}
+
+TEST(Codec, NonFiniteNumbers) {
+  for (const TypeSupport* t : all_types()) {
+    SCOPED_TRACE(std::string(t->name));
+    for (const char* bad : {"NaN", "Infinity", "-Infinity"}) {
+      Json v = skeleton_of(*t);
+      std::vector<Json*> path;
+      if (!first_real(v, path)) break;  // no floating-point field: always finite
+      *path.back() = Json(bad);         // how JSON carries them
+      RawSample s(*t);
+      ASSERT_NO_THROW(t->from_json(v, s.get()));
+      EXPECT_FALSE(t->all_finite(s.get())) << bad;
+      EXPECT_NE(t->to_json(s.get()).dump().find(std::string("\"") + bad + "\""), std::string::npos);
+    }
+  }
+  // Deep inside a fixed array as well.
+  const TypeSupport& odom = *find_type("nav_msgs::msg::dds_::Odometry_");
+  Json v = skeleton_of(odom);
+  v["twist"]["covariance"].as_array()[35] = Json("NaN");
+  RawSample s(odom);
+  odom.from_json(v, s.get());
+  EXPECT_FALSE(odom.all_finite(s.get()));
+  // Other strings are no numbers.
+  const TypeSupport& intent = *find_type("beckon::msg::Intent");
+  RawSample s2(intent);
+  EXPECT_THROW(intent.from_json(Json::parse(R"({"confidence":"nan"})"), s2.get()), JsonError);
+}
+
+TEST(Codec, SampleHelpers) {
+  Sample<beckon_msg_Intent> intent;
+  assign(intent->action, "navigate");
+  assign(intent->slots, Slots{{"room", "kitchen"}, {"speed", "slow"}});
+  assign(intent->modalities, std::vector<std::string>{"speech"});
+  set_stamp(intent->header, 12'345'678'901LL, "map");
+  EXPECT_EQ(slot(intent->slots, "room"), "kitchen");
+  EXPECT_EQ(slot(intent->slots, "colour", "none"), "none");
+  EXPECT_EQ(slots_of(intent->slots).size(), 2u);
+  EXPECT_EQ(strings_of(intent->modalities), std::vector<std::string>{"speech"});
+  EXPECT_EQ(stamp_ns(intent->header), 12'345'678'901LL);
+  EXPECT_EQ(intent->header.stamp_.sec_, 12);
+  EXPECT_EQ(intent->header.stamp_.nanosec_, 345'678'901u);
+  const Json j = find_type("beckon::msg::Intent")->to_json(intent.get());
+  EXPECT_EQ(j.at("header").at("frame_id").as_string(), "map");
+  EXPECT_EQ(j.at("slots").dump(), R"([{"key":"room","value":"kitchen"},{"key":"speed","value":"slow"}])");
+  // Moving hands the contents over once.
+  Sample<beckon_msg_Intent> moved(std::move(intent));
+  EXPECT_STREQ(moved->action, "navigate");
+  EXPECT_EQ(intent->action, nullptr);
+}
+
+}  // namespace
+}  // namespace beckon::test
