@@ -103,7 +103,8 @@ std::optional<std::string> substitute(const std::string& text, const Source& src
       fallback = name.substr(dash + 2);
       name = name.substr(0, dash);
     }
-    if (const char* value = std::getenv(name.c_str()); value && *value) {
+    const char* value = std::getenv(name.c_str());
+    if (value && (*value || !fallback)) {  // like the shell: ${VAR:-x} also replaces an empty VAR
       out += value;
     } else if (fallback) {
       out += *fallback;
