@@ -1,1 +1,34 @@
+# Benchmarks: bus latency and throughput (one process and two) next to ddsperf, host start-up and
+# resident memory. Figures are printed, never asserted (no ctest entries); run bench/run.sh or
+# `cmake --build BUILD --target bench`.
+set(BECKON_BENCH_PLUGIN_DIR ${PROJECT_BINARY_DIR}/bench-plugins)
+# EXCLUDE_FROM_ALL keeps the bench plugins out of `install` (and out of lib/beckon/plugins); they
+# are still built, as dependencies of bus_bench.
+add_subdirectory(plugins EXCLUDE_FROM_ALL)
 
+find_program(BECKON_DDSPERF ddsperf)
+if(NOT BECKON_DDSPERF)
+  set(BECKON_DDSPERF ddsperf)  # looked up on PATH at run time; pass --ddsperf otherwise
+endif()
+
+add_executable(bus_bench bus_bench.cpp)
+target_link_libraries(bus_bench PRIVATE beckon_host Threads::Threads)
+target_compile_options(bus_bench PRIVATE ${BECKON_WARNINGS})
+target_compile_definitions(bus_bench PRIVATE
+  BECKON_BENCH_BECKON_EXE="$<TARGET_FILE:beckon>"
+  BECKON_BENCH_PLUGIN_DIR="${BECKON_BENCH_PLUGIN_DIR}"
+  BECKON_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BECKON_BENCH_DDSPERF="${BECKON_DDSPERF}")
+add_dependencies(bus_bench beckon bench_ping bench_pong)
+
+add_custom_target(bench
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run.sh ${PROJECT_BINARY_DIR}
+  DEPENDS bus_bench
+  USES_TERMINAL
+  COMMENT "bus, start-up and memory benchmarks")
+# The memory figure runs the bundled demo (configs/demo.yaml): build its plugins first.
+foreach(t text_console intent_keywords diffdrive_sim)
+  if(TARGET ${t})
+    add_dependencies(bench ${t})
+  endif()
+endforeach()

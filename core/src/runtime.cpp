@@ -190,8 +190,9 @@ void Instance::set_state(State s) {
 }
 
 // The executor waits on each reader's DATA_AVAILABLE status (api_add_reader sets the mask), not
-// on its readcondition: on Cyclone 0.10.2 a waitset woken through a readcondition costs about
-// 10 us more per delivered sample (bench/bus_bench; 6.6 vs 17 us one-way between two threads).
+// on its readcondition: on Cyclone 0.10.2, with the CPUs busy, a waitset woken through a
+// readcondition took ~10 us longer per delivered sample (17 vs 6.6 us one-way between two threads;
+// the same ~17 us either way on an idle machine). See docs/results.md.
 void Instance::attach_readers(bool attach) {
   for (const Reader& r : readers_) {
     if (r.removed) continue;
