@@ -525,7 +525,8 @@ void Instance::api_input_finished(void* ctx) {
 // ---------------------------------------------------------------------------------------------
 Runtime::Runtime(Deployment deployment, Options options)
     : deployment_(std::move(deployment)), options_(std::move(options)), clock_(deployment_.clock) {
-  if (deployment_.clock == ClockMode::replay) isolated_domain_ = acquire_isolated_domain(deployment_.domain);
+  if (deployment_.clock == ClockMode::replay || options_.isolated)
+    isolated_domain_ = acquire_isolated_domain(deployment_.domain);
   participant_ = Entity(dds_create_participant(static_cast<dds_domainid_t>(deployment_.domain), nullptr, nullptr));
   if (participant_.get() < 0)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(deployment_.domain) +

@@ -26,8 +26,8 @@ namespace {
 
 constexpr const char* kInstance = "under_test";
 
-// A private DDS domain per checking process, so parallel checks do not hear each other.
-int check_domain() { return 100 + static_cast<int>(getpid() % 120); }
+// Checks run isolated (Runtime::Options::isolated), so the domain id only has to be valid.
+int check_domain() { return 230; }
 
 class TempDir {
  public:
@@ -213,6 +213,7 @@ CheckResult check_lifecycle(const host::Registry& registry, const beckon_type_de
   TempDir dir;
   host::Runtime::Options options;
   options.log_level = BECKON_LOG_ERROR;
+  options.isolated = true;
   host::Runtime rt(base_deployment(registry, d, dir), options);
   rt.find(kInstance)->start_thread();
   const Transition cycle[] = {Transition::configure, Transition::activate, Transition::deactivate, Transition::cleanup};
@@ -308,6 +309,7 @@ CheckResult check_pending_input(const host::Registry& registry, const beckon_typ
   const host::Deployment dep = base_deployment(registry, d, dir);
   host::Runtime::Options options;
   options.log_level = BECKON_LOG_ERROR;
+  options.isolated = true;
   host::Runtime rt(dep, options);
   rt.find(kInstance)->start_thread();
   InputWriters writers(rt.participant(), dep);
@@ -344,6 +346,7 @@ CheckResult check_hostile_input(const host::Registry& registry, const beckon_typ
   const host::Deployment dep = base_deployment(registry, d, dir);
   host::Runtime::Options options;
   options.log_level = BECKON_LOG_ERROR;
+  options.isolated = true;
   host::Runtime rt(dep, options);
   rt.find(kInstance)->start_thread();
   InputWriters writers(rt.participant(), dep);

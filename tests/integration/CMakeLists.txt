@@ -1,1 +1,103 @@
-# (being written)
+# Integration tests: the beckon CLI as users run it, in separate processes, over DDS on loopback.
+# Every test is its own ctest entry (labelled `integration`; the per-plugin conformance checks
+# also `conformance`), gets BECKON_TEST_ENV and uses its own DDS domain, so `ctest -j` is safe.
+
+add_executable(beckon_integration_tests
+  support/process.cpp
+  support/beckon_env.cpp
+  cli_test.cpp
+  bus_test.cpp
+  replay_test.cpp
+  conformance_test.cpp)
+target_include_directories(beckon_integration_tests PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/sdk/include)  # beckon/json.hpp only (header-only); nothing of beckon is linked
+target_link_libraries(beckon_integration_tests PRIVATE GTest::gtest GTest::gtest_main Threads::Threads)
+target_compile_options(beckon_integration_tests PRIVATE ${BECKON_WARNINGS})
+target_compile_definitions(beckon_integration_tests PRIVATE
+  BECKON_EXE="$<TARGET_FILE:beckon>"
+  BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The tests spawn these; build them first.
+add_dependencies(beckon_integration_tests beckon)
+
+# The bundled plugin libraries: every MODULE target defined under plugins/ (found by walking the
+# directory tree, so a new plugin is covered without editing this file).
+function(beckon_collect_plugin_targets dir out)
+  set(found)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(t ${targets})
+    get_target_property(type ${t} TYPE)
+    if(type STREQUAL "MODULE_LIBRARY")
+      list(APPEND found ${t})
+    endif()
+  endforeach()
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(sub ${subdirs})
+    beckon_collect_plugin_targets(${sub} sub_found)
+    list(APPEND found ${sub_found})
+  endforeach()
+  set(${out} ${found} PARENT_SCOPE)
+endfunction()
+beckon_collect_plugin_targets(${PROJECT_SOURCE_DIR}/plugins BECKON_BUNDLED_PLUGIN_TARGETS)
+set(bundled_files)
+foreach(t ${BECKON_BUNDLED_PLUGIN_TARGETS})
+  list(APPEND bundled_files "$<TARGET_FILE:${t}>")
+  add_dependencies(beckon_integration_tests ${t})
+endforeach()
+list(JOIN bundled_files ":" bundled_path)
+
+# One ctest per GoogleTest case: name, timeout (s), extra labels.
+function(beckon_integration_test name timeout)
+  add_test(NAME integration.${name} COMMAND beckon_integration_tests --gtest_filter=${name})
+  set_tests_properties(integration.${name} PROPERTIES
+    ENVIRONMENT "${BECKON_TEST_ENV};BECKON_ITEST_BUNDLED_LIBS=${bundled_path}"
+    LABELS "integration;${ARGN}"
+    TIMEOUT ${timeout})
+endfunction()
+
+# 1. validate and run of bad configs
+beckon_integration_test(Validate.BadConfigReportsEveryErrorWithPosition 30)
+beckon_integration_test(Validate.MissingFileAndYamlSyntaxError 30)
+beckon_integration_test(Validate.GoodConfigsExitZero 30)
+beckon_integration_test(Validate.PluginParameterErrors 30)
+beckon_integration_test(Run.BadConfigStartsNothing 60)
+beckon_integration_test(Run.BadArgumentsExitTwo 30)
+# 2. plugins and inspect
+beckon_integration_test(Plugins.ListsBundledTypes 30)
+beckon_integration_test(Plugins.JsonParsesAndAgreesWithTable 30)
+beckon_integration_test(Inspect.DiffdriveShowsParametersAndTopics 30)
+beckon_integration_test(Inspect.ConsoleShowsDefaultsRangesUnits 30)
+beckon_integration_test(Inspect.UnknownTypeSuggestsNearest 30)
+# 3. echo and pub
+beckon_integration_test(Pub.BadJsonAndUnknownFieldsExitTwo 60)
+beckon_integration_test(Bus.EchoPubRoundTripWithType 60)
+beckon_integration_test(Bus.EchoPubRoundTripTypeFromDomain 60)
+beckon_integration_test(Bus.EchoTimesOutWithExitOne 60)
+# 4. replay determinism
+beckon_integration_test(Replay.DemoBusLogIsByteIdentical 180)
+beckon_integration_test(Replay.DifferentCommandsGiveDifferentLog 180)
+# 5. two processes; streamed Twist
+beckon_integration_test(Bus.TwoProcessesCommandsMoveTheRobot 120)
+beckon_integration_test(Bus.CmdVelTwistDrivesAndWatchdogStops 90)
+# 6. signals
+beckon_integration_test(Signals.SigtermStopsRobotAndExitsZero 90)
+beckon_integration_test(Signals.SigintStopsRobotAndExitsZero 90)
+# 7. ROS 2 String input
+beckon_integration_test(Bus.RosStringSentenceBecomesIntent 120)
+# 8. conformance: every bundled library (found automatically) ...
+beckon_integration_test(Conformance.EveryBundledLibraryAndListedTypePasses 300 conformance)
+beckon_integration_test(Conformance.CheckRejectsNonPlugins 30)
+# ... and each bundled type by name, the way a user certifies an installed plugin.
+foreach(type text.console intent.keywords backend.diffdrive_sim)
+  add_test(NAME conformance.${type} COMMAND beckon check ${type})
+  set_tests_properties(conformance.${type} PROPERTIES
+    ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)
+endforeach()
+
+# 9. the out-of-tree example against a clean install prefix
+add_test(NAME integration.install.third_party_example
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_example.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration.install.third_party_example PROPERTIES
+  ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration" TIMEOUT 300
+  # It installs the whole build tree, so it must see it complete; it also uses both cores.
+  PROCESSORS 2)

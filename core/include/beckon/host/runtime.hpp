@@ -184,6 +184,9 @@ class Runtime {
     std::string bus_log;  // write every sample on the deployment's topics as JSON lines
     beckon_log_level log_level = BECKON_LOG_INFO;
     bool publish_health = true;
+    // Hear no other process on the domain (always so under the replay clock); the conformance
+    // kit uses it so parallel checks and tests cannot disturb each other.
+    bool isolated = false;
   };
 
   Runtime(Deployment deployment, Options options);

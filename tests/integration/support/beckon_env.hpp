@@ -1,0 +1,111 @@
+// What the integration tests know about the build: where beckon and the sources are, and small
+// helpers over the CLI. Each test uses its own DDS domain (kDomain... below) so tests can run in
+// parallel (ctest -j) without hearing each other.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "beckon/json.hpp"
+#include "process.hpp"
+
+#ifndef BECKON_EXE
+#error "BECKON_EXE (the beckon binary) must be defined by the build"
+#endif
+#ifndef BECKON_SOURCE_DIR
+#error "BECKON_SOURCE_DIR must be defined by the build"
+#endif
+
+namespace beckon::itest {
+
+// DDS domains, one per test that touches the bus. 220..232: `beckon check` picks 100..219 (by
+// pid), the unit tests 150..155, the benchmarks 42, the demo 0.
+namespace domain {
+constexpr int kBadRun = 220;
+constexpr int kPubErrors = 221;
+constexpr int kRoundTrip = 222;  // three tests, each on its own topic
+constexpr int kReplay = 223;
+constexpr int kReplayOther = 224;
+constexpr int kTwoProcesses = 225;
+constexpr int kSigterm = 226;
+constexpr int kSigint = 227;
+constexpr int kRosString = 228;
+constexpr int kTwist = 229;
+}  // namespace domain
+
+inline const std::string kBeckon = BECKON_EXE;
+inline const fs::path kSourceDir = BECKON_SOURCE_DIR;
+inline const fs::path kDemoConfig = kSourceDir / "configs" / "demo.yaml";
+inline const fs::path kDemoCommands = kSourceDir / "configs" / "demo-commands.txt";
+
+// The bundled plugin types and their kinds (the contract of plugins/).
+struct BundledType {
+  const char* name;
+  const char* kind;
+};
+inline const std::vector<BundledType> kBundled = {
+    {"text.console", "sensor"}, {"intent.keywords", "recognizer"}, {"backend.diffdrive_sim", "backend"}};
+
+// beckon with arguments, run to completion.
+inline RunResult beckon(const std::vector<std::string>& args, const TempDir& dir, double timeout_s = 60,
+                        SpawnOptions options = {}) {
+  std::vector<std::string> argv{kBeckon};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run(argv, dir.path(), timeout_s, std::move(options));
+}
+
+inline std::vector<std::string> beckon_argv(const std::vector<std::string>& args) {
+  std::vector<std::string> argv{kBeckon};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
+// Complete lines of text that parse as JSON; a last line still being written is left out.
+inline std::vector<Json> json_lines(const std::string& text) {
+  std::vector<Json> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) break;
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    if (line.empty()) continue;
+    try {
+      out.push_back(Json::parse(line));
+    } catch (const JsonError&) {
+    }
+  }
+  return out;
+}
+
+// The number at a dotted path ("pose.pose.position.x") of a JSON object, if there is one.
+inline std::optional<double> number_at(const Json& j, const std::string& path) {
+  const Json* cur = &j;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!cur->is_object()) return std::nullopt;
+    cur = cur->find(key);
+    if (!cur) return std::nullopt;
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  if (!cur->is_number()) return std::nullopt;
+  return cur->as_double();
+}
+
+inline std::optional<std::string> string_at(const Json& j, const std::string& key) {
+  if (!j.is_object()) return std::nullopt;
+  const Json* v = j.find(key);
+  if (!v || !v->is_string()) return std::nullopt;
+  return v->as_string();
+}
+
+// configs/demo.yaml copied into dir (with the other files of configs/, so its commands file
+// resolves) with `domain:` set to `domain`, so a test runs the real demo on its own domain.
+// Returns the copy's path.
+std::string demo_copy(const TempDir& dir, int domain);
+
+}  // namespace beckon::itest
