@@ -69,6 +69,9 @@ constexpr double kCrossRatioTarget = 1.5;  // median one-way across processes / 
 constexpr double kStartupTargetMs = 200.0;
 constexpr double kRssTargetMb = 60.0;
 
+// `dispatch:` of the bench.ping and bench.pong instances (executor or inline), from --dispatch.
+std::string g_dispatch = "executor";
+
 struct Options {
   std::vector<std::string> only = {"latency", "throughput", "startup", "rss"};
   std::vector<int> payloads = {0, 1004};
@@ -97,6 +100,7 @@ struct Options {
 
 constexpr const char* kUsage = R"(usage: bus_bench [options]
   --only LIST            any of latency,throughput,startup,rss (default: all)
+  --dispatch MODE        dispatch of the ping and pong instances: executor (default) or inline
   --sizes LIST           Ping payload octets, comma-separated (default 0,1004 = 20 B and 1 KiB of CDR;
                          ddsperf runs with size 20+P)
   --rounds N             repeat each latency comparison N times, report medians (default 1)
@@ -284,7 +288,7 @@ struct Bench {
     std::ostringstream y;
     y << "  - name: " << name << "\n    plugin: bench.ping\n    params: {mode: " << mode << ", payload: " << payload
       << ", warmup: " << warmup << ", count: " << count << ", timeout: 60, results: " << quote(results.string())
-      << extra << "}\n";
+      << extra << "}\n    dispatch: " << g_dispatch << "\n";
     if (!remap.empty()) y << "    remap: " << remap << "\n";
     return y.str();
   }
@@ -293,7 +297,7 @@ struct Bench {
                                const std::string& remap = "") {
     std::ostringstream y;
     y << "  - name: " << name << "\n    plugin: bench.pong\n    params: {echo: " << (echo ? "true" : "false")
-      << ", results: " << quote(results.string()) << "}\n";
+      << ", results: " << quote(results.string()) << "}\n    dispatch: " << g_dispatch << "\n";
     if (!remap.empty()) y << "    remap: " << remap << "\n";
     return y.str();
   }
@@ -889,6 +893,7 @@ int main(int argc, char** argv) {
         return 0;
       } else if (a == "--only") opt.only = split(value(), ',');
       else if (a == "--sizes") opt.payloads = ints(value());
+      else if (a == "--dispatch") g_dispatch = value();
       else if (a == "--rounds") opt.rounds = std::max(1, std::stoi(value()));
       else if (a == "--warmup") opt.warmup = std::stoi(value());
       else if (a == "--count") opt.count = std::stoi(value());

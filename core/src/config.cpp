@@ -298,7 +298,7 @@ void read_file(const fs::path& file, bool is_main, RawConfig& raw, Deployment& o
         errors.error(src, item, "an instance must be a mapping with name and plugin");
         continue;
       }
-      check_keys(item, src, {"name", "plugin", "params", "remap"}, "instance", errors);
+      check_keys(item, src, {"name", "plugin", "params", "remap", "dispatch"}, "instance", errors);
       RawInstance inst{item, src, {}, {}};
       if (const YAML::Node params = item["params"]) {
         if (!params.IsMap() && !params.IsNull()) {
@@ -513,6 +513,11 @@ Deployment load_deployment(const fs::path& file, const Registry& registry,
       seen_names[*name] = position(r.src, name_node);
     inst.name = *name;
     inst.plugin = *plugin;
+    if (const YAML::Node d = r.node["dispatch"]) {
+      const auto mode = scalar_string(d, r.src, errors, "dispatch");
+      if (mode && (*mode == "executor" || *mode == "inline")) inst.inline_dispatch = *mode == "inline";
+      else if (mode) errors.error(r.src, d, "dispatch must be 'executor' or 'inline', not '" + *mode + "'");
+    }
 
     const PluginType* type = registry.find(*plugin);
     if (!type) {

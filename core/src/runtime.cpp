@@ -110,6 +110,27 @@ double Clock::elapsed_s() const {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The instances whose callback lock this thread holds: a write inside a callback may deliver to
+// another instance's reader synchronously, on this thread, and inline dispatch must not try to
+// take a lock this thread already has.
+class CallbackScope {
+ public:
+  explicit CallbackScope(const Instance* instance) { held().push_back(instance); }
+  ~CallbackScope() { held().pop_back(); }
+  CallbackScope(const CallbackScope&) = delete;
+  CallbackScope& operator=(const CallbackScope&) = delete;
+  static bool inside(const Instance* instance) {
+    const auto& h = held();
+    return std::find(h.begin(), h.end(), instance) != h.end();
+  }
+
+ private:
+  static std::vector<const Instance*>& held() {
+    thread_local std::vector<const Instance*> instances;
+    return instances;
+  }
+};
+
 Instance::Instance(const ResolvedInstance& config, Runtime& runtime) : config_(config), runtime_(runtime) {
   for (const auto& [key, value] : config_.params) param_text_[key] = value.dump();
   for (const ResolvedPort& p : config_.ports) {
@@ -169,8 +190,11 @@ bool Instance::create_object() {
 
 void Instance::destroy_object() {
   if (!object_) return;
+  std::lock_guard lock(callback_mutex_);
   for (Reader& r : readers_) {
-    if (!r.removed) dds_delete(r.condition);
+    if (r.removed) continue;
+    if (config_.inline_dispatch) dds_set_listener(r.reader, nullptr);
+    dds_delete(r.condition);
   }
   readers_.clear();
   timers_.clear();
@@ -413,8 +437,10 @@ void Instance::loop() {
     const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered, kMaxTriggered, timeout);
     bool guard = false;
     dds_take_guardcondition(guard_.get(), &guard);
+    std::lock_guard lock(callback_mutex_);
+    const CallbackScope scope(this);
     run_tasks();
-    const bool had_backlog = std::exchange(backlog, false);
+    const bool had_backlog = std::exchange(backlog, false) || inline_missed_.exchange(false);
     for (std::size_t j = 0; j < readers_.size() && state_ == State::active; ++j) {
       if (readers_[j].removed) continue;
       const dds_entity_t reader = readers_[j].reader, condition = readers_[j].condition;
@@ -482,6 +508,12 @@ int Instance::api_add_reader(void* ctx, std::int32_t reader, beckon_callback cb,
   if (cond < 0) return -1;
   dds_set_status_mask(reader, DDS_DATA_AVAILABLE_STATUS);  // what the executor waits on (attach_readers)
   self->readers_.push_back(Reader{reader, cond, cb, user, false});
+  if (self->config_.inline_dispatch && self->runtime_.clock().mode() == ClockMode::realtime) {
+    dds_listener_t* listener = dds_create_listener(self);
+    dds_lset_data_available(listener, &Instance::on_data_available);
+    dds_set_listener(reader, listener);
+    dds_delete_listener(listener);
+  }
   if (self->state_ == State::active)
     dds_waitset_attach(self->waitset_.get(), reader, static_cast<dds_attach_t>(reader));
   return 0;
@@ -491,10 +523,33 @@ void Instance::api_remove_reader(void* ctx, std::int32_t reader) {
   auto* self = static_cast<Instance*>(ctx);
   for (Reader& r : self->readers_) {
     if (r.reader != reader || r.removed) continue;
+    if (self->config_.inline_dispatch) dds_set_listener(r.reader, nullptr);  // waits out a running call
     dds_waitset_detach(self->waitset_.get(), r.reader);
     dds_delete(r.condition);
     r.removed = true;  // erased after the current dispatch loop, never while iterating
   }
+}
+
+// Inline dispatch, on a DDS receive thread (or, within one process, the writer's thread): run the
+// reader's callback here when the instance is idle and active; otherwise leave the sample to the
+// executor. Never blocks, and never re-enters an instance this thread is already inside.
+void Instance::on_data_available(dds_entity_t reader, void* arg) {
+  auto* self = static_cast<Instance*>(arg);
+  std::unique_lock<std::mutex> lock;
+  if (!CallbackScope::inside(self)) lock = std::unique_lock(self->callback_mutex_, std::try_to_lock);
+  if (lock.owns_lock() && self->state_ == State::active) {
+    const CallbackScope scope(self);
+    for (std::size_t j = 0; j < self->readers_.size(); ++j) {
+      Reader& r = self->readers_[j];
+      if (r.reader != reader || r.removed) continue;
+      self->dispatch_reader(r);
+      if (j < self->readers_.size() && !self->readers_[j].removed && dds_triggered(self->readers_[j].condition) > 0)
+        break;  // samples left behind: fall through to the executor
+      return;
+    }
+  }
+  self->inline_missed_ = true;
+  dds_set_guardcondition(self->guard_.get(), true);
 }
 
 void Instance::api_post(void* ctx, beckon_callback cb, void* user) {

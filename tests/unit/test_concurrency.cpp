@@ -1,5 +1,6 @@
 // Under the realtime clock, the callbacks of one instance (two timers and a reader here) never
-// overlap, while two instances do run at the same time.
+// overlap, while two instances do run at the same time; with `dispatch: inline` too, where reader
+// callbacks may run on the writer's or DDS's thread instead of the executor.
 #include <atomic>
 #include <thread>
 
@@ -9,7 +10,7 @@
 namespace beckon::test {
 namespace {
 
-TEST(Concurrency, OneInstanceNeverOverlapsTwoInstancesRunInParallel) {
+void never_overlaps_but_runs_in_parallel(const std::string& dispatch) {
   host::Registry registry;
   load_plugins(registry, {"good"});
   TempDir dir;
@@ -20,10 +21,12 @@ TEST(Concurrency, OneInstanceNeverOverlapsTwoInstancesRunInParallel) {
                                   "  - name: busy_a\n"
                                   "    plugin: test.busy\n"
                                   "    params: {period_us: 300, work_us: 150}\n"
+                                  "    dispatch: " + dispatch + "\n"
                                   "    remap: {command: " + cmd_a + "}\n"
                                   "  - name: busy_b\n"
                                   "    plugin: test.busy\n"
                                   "    params: {period_us: 300, work_us: 150}\n"
+                                  "    dispatch: " + dispatch + "\n"
                                   "    remap: {command: " + cmd_b + "}\n");
   host::Runtime::Options o;
   o.log_level = BECKON_LOG_WARN;
@@ -70,6 +73,12 @@ TEST(Concurrency, OneInstanceNeverOverlapsTwoInstancesRunInParallel) {
   }
   EXPECT_TRUE(parallel) << "two instances never ran at the same time";
 }
+
+TEST(Concurrency, OneInstanceNeverOverlapsTwoInstancesRunInParallel) {
+  never_overlaps_but_runs_in_parallel("executor");
+}
+
+TEST(Concurrency, InlineDispatchNeverOverlapsEither) { never_overlaps_but_runs_in_parallel("inline"); }
 
 }  // namespace
 }  // namespace beckon::test

@@ -13,6 +13,7 @@
 //       plugin: text.console
 //       params: {file: commands.txt}
 //       remap: {utterance: beckon/utterance}
+//       dispatch: executor     # or inline (realtime only): see ResolvedInstance::inline_dispatch
 //
 // Scalars may use ${VAR} or ${VAR:-default}. `--set instance.param=value` overrides a parameter.
 #pragma once
@@ -69,6 +70,10 @@ struct ResolvedPort {
 struct ResolvedInstance {
   std::string name;
   std::string plugin;
+  // `dispatch: inline`: under the realtime clock, reader callbacks may run on the DDS receive
+  // thread when the instance is idle, saving a thread wake-up per sample (lowest latency; a slow
+  // callback then delays other readers of the process). Default: the instance's own thread.
+  bool inline_dispatch = false;
   PluginType type;
   std::map<std::string, Json> params;  // every declared parameter, defaults applied
   std::vector<ResolvedPort> ports;

@@ -153,6 +153,7 @@ class Instance {
   static void api_post(void* ctx, beckon_callback cb, void* user);
   static void api_reject_sample(void* ctx, const char* port, const char* why);
   static void api_input_finished(void* ctx);
+  static void on_data_available(dds_entity_t reader, void* arg);  // inline dispatch
 
   const ResolvedInstance config_;
   Runtime& runtime_;
@@ -173,6 +174,10 @@ class Instance {
   Entity guard_;
   std::thread thread_;
   std::atomic<bool> stopping_{false};
+  // Held while plugin code runs on the executor thread, and by inline dispatch on a DDS thread,
+  // so one instance's callbacks never overlap. Inline dispatch only try-locks it.
+  std::mutex callback_mutex_;
+  std::atomic<bool> inline_missed_{false};  // a sample came while busy: the executor takes it
   mutable std::mutex task_mutex_;
   std::deque<std::function<void()>> control_;  // transitions requested by the runtime
   std::deque<std::pair<beckon_callback, void*>> posted_;
