@@ -1,5 +1,6 @@
 // Config validation: every kind of error with its file:line:column, substitution, includes,
 // --set overrides, QoS overrides, and that all errors of a file come at once.
+#include <memory>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -18,12 +19,11 @@ using host::Diagnostic;
 class ConfigTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    registry_ = new host::Registry();
+    registry_ = std::make_unique<host::Registry>();
     load_plugins(*registry_, {"good", "throwing"});
   }
   static void TearDownTestSuite() {
-    delete registry_;
-    registry_ = nullptr;
+    registry_.reset();
   }
 
   fs::path write(const std::string& text, const std::string& name = "deploy.yaml") {
@@ -65,9 +65,9 @@ class ConfigTest : public ::testing::Test {
   }
 
   TempDir dir_;
-  static host::Registry* registry_;
+  static std::unique_ptr<host::Registry> registry_;  // one plugin scan for the whole suite
 };
-host::Registry* ConfigTest::registry_ = nullptr;
+std::unique_ptr<host::Registry> ConfigTest::registry_;
 
 // A one-instance config of test.good with the given extra lines under `params:` (6 spaces in).
 std::string good_with_params(const std::string& param_lines) {
@@ -158,6 +158,32 @@ TEST_F(ConfigTest, DiagnosticFormat) {
 TEST_F(ConfigTest, UnknownTopLevelKeyWithSuggestion) {
   const auto file = write("beckon: 1\ninstancs: []\n");
   expect_one_error(file, 2, 1, {"unknown key 'instancs'", "did you mean 'instances'"});
+}
+
+TEST_F(ConfigTest, DispatchModes) {
+  const auto good = write(
+      "beckon: 1\n"
+      "instances:\n"
+      "  - name: a\n"
+      "    plugin: test.good\n"
+      "    params: {label: x}\n"
+      "    dispatch: inline\n"
+      "  - name: b\n"
+      "    plugin: test.good\n"
+      "    params: {label: y}\n");
+  const Deployment d = load(good);
+  ASSERT_EQ(d.instances.size(), 2u);
+  EXPECT_TRUE(d.instances[0].inline_dispatch);
+  EXPECT_FALSE(d.instances[1].inline_dispatch);
+  const auto bad = write(
+      "beckon: 1\n"
+      "instances:\n"
+      "  - name: a\n"
+      "    plugin: test.good\n"
+      "    params: {label: x}\n"
+      "    dispatch: eager\n",
+      "bad.yaml");
+  expect_one_error(bad, 6, 15, {"dispatch must be 'executor' or 'inline'", "eager"});
 }
 
 TEST_F(ConfigTest, UnknownInstanceKey) {
