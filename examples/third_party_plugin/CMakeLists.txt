@@ -10,3 +10,14 @@ find_package(beckon 0.1 REQUIRED)
 
 beckon_add_plugin(greeter SOURCES greeter.cpp)
 target_compile_options(greeter PRIVATE -Wall -Wextra -Werror)
+
+# The plugin's own test suite runs the conformance kit through GoogleTest.
+find_package(GTest QUIET)
+if(GTest_FOUND AND TARGET beckon::conformance_gtest)
+  enable_testing()
+  add_executable(greeter_conformance greeter_conformance_test.cpp)
+  target_link_libraries(greeter_conformance PRIVATE beckon::conformance_gtest GTest::gtest_main)
+  target_compile_definitions(greeter_conformance PRIVATE GREETER_LIBRARY="$<TARGET_FILE:greeter>")
+  add_dependencies(greeter_conformance greeter)
+  add_test(NAME greeter_conformance COMMAND greeter_conformance)
+endif()

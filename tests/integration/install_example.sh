@@ -49,6 +49,11 @@ env -u BECKON_PLUGIN_PATH "$prefix/bin/beckon" check "$lib" | tee "$work/check.t
 grep -q "example.greeter" "$work/check.txt" || fail "check did not report example.greeter"
 grep -q "=> conformant" "$work/check.txt" || fail "check did not say conformant"
 
+step "the example's own GoogleTest suite links beckon::conformance_gtest and passes"
+[ -x "$work/greeter/greeter_conformance" ] || fail "greeter_conformance was not built (beckon::conformance_gtest missing?)"
+(cd "$work/greeter" && ctest --output-on-failure) > "$work/ctest.log" 2>&1 || { cat "$work/ctest.log"; fail "greeter_conformance"; }
+grep -q "100% tests passed" "$work/ctest.log" || { cat "$work/ctest.log"; fail "greeter_conformance did not pass"; }
+
 step "BECKON_PLUGIN_PATH=... beckon inspect example.greeter"
 BECKON_PLUGIN_PATH="$(dirname "$lib")" "$prefix/bin/beckon" inspect example.greeter | tee "$work/inspect.txt" ||
   fail "inspect example.greeter"
