@@ -59,17 +59,6 @@ std::string fixed(double value, int decimals) {
   return text;
 }
 
-std::string printable(std::string_view text) {
-  constexpr std::size_t kMax = 80;
-  std::string out;
-  for (const char c : text.substr(0, kMax)) {
-    const auto u = static_cast<unsigned char>(c);
-    out += (u < 0x20 || u == 0x7f) ? '?' : c;
-  }
-  if (text.size() > kMax) out += "...";
-  return out;
-}
-
 struct Pose {
   double x = 0;    // m
   double y = 0;    // m
@@ -238,7 +227,7 @@ class DiffDriveSim : public beckon::Plugin {
       log_info(action, ": speed ", fixed(speed_, 2), " m/s, turn speed ", fixed(turn_speed_, 2), " rad/s at ",
                pose_text());
     } else {
-      log_info("ignoring intent '", printable(action), "' at ", pose_text());
+      log_info("ignoring intent '", beckon::printable(action), "' at ", pose_text());
     }
   }
 
@@ -249,7 +238,7 @@ class DiffDriveSim : public beckon::Plugin {
     if (text.empty()) return fallback;
     const auto value = non_negative_number(text);
     if (!value) {
-      log_warn("ignoring '", printable(beckon::str(intent.action)), "': ", key, " '", printable(text),
+      log_warn("ignoring '", beckon::printable(beckon::str(intent.action)), "': ", key, " '", beckon::printable(text),
                "' is not a number >= 0");
       return std::nullopt;
     }

@@ -123,18 +123,6 @@ beckon::Slots slots_of_words(const Words& words) {
   return slots;
 }
 
-// Log lines stay one short line whatever a sender puts in an utterance.
-std::string printable(std::string_view text) {
-  constexpr std::size_t kMax = 200;
-  std::string out;
-  for (const char c : text.substr(0, kMax)) {
-    const auto u = static_cast<unsigned char>(c);
-    out += (u < 0x20 || u == 0x7f) ? '?' : c;
-  }
-  if (text.size() > kMax) out += "...";
-  return out;
-}
-
 beckon::Json default_table() {
   const auto phrases = [](std::initializer_list<const char*> list) {
     beckon::Json a = beckon::Json::array();
@@ -220,14 +208,14 @@ class IntentKeywords : public beckon::Plugin {
     const std::string_view text = beckon::str(utterance.text);
     // Written so that NaN (possible on a remapped topic without the command QoS) fails it too.
     if (!(utterance.confidence >= min_confidence_)) {
-      log_info("not understood: '", printable(text), "' (confidence ", utterance.confidence, " < ",
+      log_info("not understood: '", beckon::printable(text), "' (confidence ", utterance.confidence, " < ",
                min_confidence_, ")");
       return;
     }
     const Words words = words_of(text);
     const Action* action = best_action(words);
     if (!action) {
-      log_info("not understood: '", printable(text), "'");
+      log_info("not understood: '", beckon::printable(text), "'");
       return;
     }
     const beckon::Slots slots = slots_of_words(words);
@@ -243,7 +231,7 @@ class IntentKeywords : public beckon::Plugin {
     beckon::assign(intent->text, text);
     std::string slot_text;
     for (const auto& [key, value] : slots) slot_text += " " + key + "=" + value;
-    log_info("intent ", action->name, slot_text, " <- '", printable(text), "'");
+    log_info("intent ", action->name, slot_text, " <- '", beckon::printable(text), "'");
     if (!intent_.publish(*intent)) log_warn("could not publish an intent");
   }
 

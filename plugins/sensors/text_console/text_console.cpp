@@ -36,18 +36,6 @@ std::optional<std::string> utterance_text(std::string_view line) {
   return std::string(text);
 }
 
-// Log lines stay one short line whatever a sender puts in a sentence.
-std::string printable(std::string_view text) {
-  constexpr std::size_t kMax = 200;
-  std::string out;
-  for (const char c : text.substr(0, kMax)) {
-    const auto u = static_cast<unsigned char>(c);
-    out += (u < 0x20 || u == 0x7f) ? '?' : c;
-  }
-  if (text.size() > kMax) out += "...";
-  return out;
-}
-
 std::vector<std::string> read_command_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
@@ -138,7 +126,7 @@ class TextConsole : public beckon::Plugin {
   }
 
   void emit(const std::string& text) {
-    log_info("> ", printable(text));
+    log_info("> ", beckon::printable(text));
     beckon::Sample<beckon_msg_Utterance> u;
     beckon::set_stamp(u->header, now_ns(), "");
     beckon::assign(u->text, text);

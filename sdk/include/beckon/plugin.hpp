@@ -178,6 +178,18 @@ class Publisher {
   dds_entity_t writer_ = 0;
 };
 
+// Text from the bus made safe for one log line: control characters become '?', and anything past
+// max_chars is cut with "...", whatever a sender put in it.
+inline std::string printable(std::string_view text, std::size_t max_chars = 200) {
+  std::string out;
+  for (const char c : text.substr(0, max_chars)) {
+    const auto u = static_cast<unsigned char>(c);
+    out += (u < 0x20 || u == 0x7f) ? '?' : c;
+  }
+  if (text.size() > max_chars) out += "...";
+  return out;
+}
+
 using TimerId = std::uint64_t;
 using std::chrono::milliseconds;
 using std::chrono::nanoseconds;
