@@ -324,7 +324,9 @@ std::string resolve_path(const std::string& value, const Source& src) {
 
 std::optional<Json> convert_param(const beckon_param_desc& desc, const RawParam& raw, Collector& errors) {
   std::optional<Json> value;
-  if (desc.type == BECKON_PARAM_STRING || desc.type == BECKON_PARAM_PATH) {
+  if ((desc.type == BECKON_PARAM_STRING || desc.type == BECKON_PARAM_PATH) && raw.node.IsNull()) {
+    value = Json("");  // `file:` or `--set console.file=`: the empty string
+  } else if (desc.type == BECKON_PARAM_STRING || desc.type == BECKON_PARAM_PATH) {
     if (!raw.node.IsScalar()) {
       errors.error(raw.src, raw.node,
                    std::string("parameter '") + desc.name + "' must be a " +
