@@ -46,6 +46,7 @@ endif()
 
 add_subdirectory(sdk)
 add_subdirectory(sdk/conformance)
+add_subdirectory(sdk/audio)
 add_subdirectory(core)
 add_subdirectory(plugins)
 

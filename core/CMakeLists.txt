@@ -15,8 +15,8 @@ target_compile_definitions(beckon_host PRIVATE
   BECKON_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${BECKON_PLUGIN_SUBDIR}")
 set_target_properties(beckon_host PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 1 EXPORT_NAME host)
 
-add_executable(beckon src/main.cpp src/cli_bus.cpp)
-target_link_libraries(beckon PRIVATE beckon_host beckon_conformance)
+add_executable(beckon src/main.cpp src/cli_bus.cpp src/cli_grammar.cpp)
+target_link_libraries(beckon PRIVATE beckon_host beckon_conformance beckon_grammar)
 target_compile_options(beckon PRIVATE ${BECKON_WARNINGS})
 
 install(TARGETS beckon_host EXPORT beckonTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,4 +1,5 @@
 # Bundled plugins, one folder each, grouped by kind.
 add_subdirectory(sensors/text_console)
+add_subdirectory(sensors/audio_file)
 add_subdirectory(recognizers/intent_keywords)
 add_subdirectory(backends/diffdrive_sim)

@@ -41,6 +41,12 @@ Bus (DDS domain from --domain, default $ROS_DOMAIN_ID or 0)
   pub TOPIC JSON [--type T] [--rate HZ] [--count N]
                          publish a JSON sample
 
+Grammars (JSGF)
+  grammar expand GRAMMAR [--limit N]
+                         print sentences the grammar accepts, one per line
+  grammar parse (GRAMMAR | --config CONFIG) SENTENCE
+                         match a sentence; print rule, tags and slots as JSON
+
 Plugins are found in $BECKON_PLUGIN_PATH (colon-separated), <prefix>/lib/beckon/plugins next to
 this executable, and the install prefix. Exit codes: 0 ok, 1 runtime failure, 2 bad input.
 )";
@@ -338,7 +344,7 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   const Args args = parse_args(argc, argv, 2,
                                {"--set", "--duration", "--bus-log", "--log-level", "--type", "--count",
-                                "--timeout", "--rate", "--domain", "--wait", "--clock"});
+                                "--timeout", "--rate", "--domain", "--wait", "--clock", "--limit", "--config"});
   for (const std::string& e : args.errors) {
     std::cerr << "beckon " << command << ": " << e << "\n";
     return 2;
@@ -352,6 +358,7 @@ int main(int argc, char** argv) {
     if (command == "topics") return cmd_topics(args);
     if (command == "echo") return cmd_echo(args);
     if (command == "pub") return cmd_pub(args);
+    if (command == "grammar") return cmd_grammar(args);
   } catch (const std::exception& e) {
     std::cerr << "beckon " << command << ": " << e.what() << "\n";
     return 1;

@@ -50,6 +50,10 @@ BECKON_FIELDS(beckon_msg_Odometry, F("header", header); F("x", x); F("y", y); F(
 BECKON_FIELDS(beckon_msg_Health, F("header", header); F("instance", instance); F("plugin", plugin);
               F("state", state); F("error", error); F("rejected", rejected);
               F("heartbeat", heartbeat));
+BECKON_FIELDS(beckon_msg_AudioChunk, F("header", header); F("sample_rate", sample_rate);
+              F("channels", channels); F("samples", samples); F("sequence", sequence);
+              F("source", source); F("end_of_stream", end_of_stream);
+              F("utterance_id", utterance_id));
 BECKON_FIELDS(beckon_msg_Ping, F("seq", seq); F("sent_ns", sent_ns); F("payload", payload));
 #undef F
 #undef BECKON_FIELDS
@@ -250,6 +254,7 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<beckon_msg_VelocityCommand>(),
       make_support<beckon_msg_Odometry>(),
       make_support<beckon_msg_Health>(),
+      make_support<beckon_msg_AudioChunk>(),
       make_support<beckon_msg_Ping>(),
   };
   static const std::vector<const TypeSupport*> list = [] {

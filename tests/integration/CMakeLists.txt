@@ -8,7 +8,8 @@ add_executable(beckon_integration_tests
   cli_test.cpp
   bus_test.cpp
   replay_test.cpp
-  conformance_test.cpp)
+  conformance_test.cpp
+  grammar_cli_test.cpp)
 target_include_directories(beckon_integration_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/sdk/include)  # beckon/json.hpp only (header-only); nothing of beckon is linked
@@ -88,7 +89,7 @@ beckon_integration_test(Bus.RosStringSentenceBecomesIntent 120)
 beckon_integration_test(Conformance.EveryBundledLibraryAndListedTypePasses 300 conformance)
 beckon_integration_test(Conformance.CheckRejectsNonPlugins 30)
 # ... and each bundled type by name, the way a user certifies an installed plugin.
-foreach(type text.console intent.keywords backend.diffdrive_sim)
+foreach(type text.console audio.file intent.keywords backend.diffdrive_sim)
   add_test(NAME conformance.${type} COMMAND beckon check ${type})
   set_tests_properties(conformance.${type} PROPERTIES
     ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)
@@ -101,3 +102,7 @@ set_tests_properties(integration.install.third_party_example PROPERTIES
   ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration" TIMEOUT 300
   # It installs the whole build tree, so it must see it complete; it also uses both cores.
   PROCESSORS 2)
+# 6. beckon grammar (no bus)
+beckon_integration_test(Grammar.ParsePrintsOneJsonObjectAndExitCodes 30)
+beckon_integration_test(Grammar.BadInputExitsTwoWithPositions 30)
+beckon_integration_test(Grammar.ExpandAndHelp 60)

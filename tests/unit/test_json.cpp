@@ -171,6 +171,9 @@ void fill_sequences(std::string_view type, Json& v) {
   } else if (type == "beckon::msg::Ping") {
     v["payload"] = Json::parse("[0,1,127,255]");
     v["sent_ns"] = Json(-1234567890123LL);
+  } else if (type == "beckon::msg::AudioChunk") {
+    v["samples"] = Json::parse("[0,1,-1,32767,-32768]");  // int16 limits survive the round trip
+    v["sequence"] = Json(9007199254740993LL);
   } else if (type == "beckon::msg::Health") {
     v["rejected"] = Json(4294967295LL);  // uint32 max
     v["heartbeat"] = Json(9007199254740993LL);
@@ -199,7 +202,7 @@ bool first_real(Json& v, std::vector<Json*>& path) {
 
 TEST(Codec, RegistryIsComplete) {
   const auto& types = all_types();
-  EXPECT_EQ(types.size(), 17u);
+  EXPECT_EQ(types.size(), 18u);
   std::set<std::string_view> names;
   for (const TypeSupport* t : types) {
     EXPECT_TRUE(names.insert(t->name).second) << "twice: " << t->name;
