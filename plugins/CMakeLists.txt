@@ -2,4 +2,5 @@
 add_subdirectory(sensors/text_console)
 add_subdirectory(sensors/audio_file)
 add_subdirectory(recognizers/intent_keywords)
+add_subdirectory(recognizers/intent_grammar)
 add_subdirectory(backends/diffdrive_sim)

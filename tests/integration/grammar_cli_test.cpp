@@ -29,6 +29,14 @@ TEST(Grammar, ParsePrintsOneJsonObjectAndExitCodes) {
   const RunResult no = beckon({"grammar", "parse", kGrammars + "/movement.gram", "make me a sandwich"}, dir);
   EXPECT_EQ(no.exit.code, 1) << no.description;
   EXPECT_EQ(no.out, "{\"matched\":false}\n");
+
+  // --config: the `grammar` parameter of the demo's intent.grammar instance (a relative path).
+  const RunResult config = beckon({"grammar", "parse", "--config", (kSourceDir / "configs/grammar-demo.yaml").string(),
+                                   "go forward ten meters"}, dir);
+  EXPECT_EQ(config.exit.code, 0) << config.description;
+  const Json demo = Json::parse(config.out);
+  EXPECT_EQ(demo.at("slots").at("action").as_string(), "forward");
+  EXPECT_EQ(demo.at("slots").at("distance").as_int(), 10);
 }
 
 TEST(Grammar, BadInputExitsTwoWithPositions) {

@@ -1,0 +1,151 @@
+// intent.grammar: utterance text -> intent by a JSGF grammar. Typed and spoken sentences go
+// through the same parser, so "go to the kitchen" gives the same intent whichever way it came.
+// The grammar's tags name the action (the `action_slot` slot) and the other slots.
+#include <array>
+#include <charconv>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "beckon/grammar.hpp"
+#include "beckon/plugin.hpp"
+
+namespace {
+
+namespace grammar = beckon::grammar;
+
+// Shortest decimal text that reads back as the same double: 10 -> "10", 0.5 -> "0.5".
+std::string decimal_text(double value) {
+  std::array<char, 32> buf{};
+  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), value);
+  return ec == std::errc() ? std::string(buf.data(), end) : std::to_string(value);
+}
+
+// The grammar file a `grammar` value names; empty means the shipped movement grammar, found at
+// run time so the default works in the build tree and after install alike.
+std::filesystem::path grammar_file(const std::string& configured) {
+  if (!configured.empty()) return configured;
+  const std::filesystem::path shipped = grammar::shipped_grammar_dir();
+  if (shipped.empty())
+    throw std::runtime_error("parameter 'grammar' is empty and the shipped grammar folder was not found");
+  return shipped / "movement.gram";
+}
+
+// Loads a grammar, turning a GrammarError into one exception whose text is every
+// file:line:column diagnostic, which the host shows as the instance's error.
+grammar::Grammar load_grammar(const std::filesystem::path& file) {
+  try {
+    return grammar::Grammar::load(file);
+  } catch (const grammar::GrammarError& e) {
+    // One line, as health errors and log lines are: the diagnostics joined by "; ".
+    std::string text;
+    for (const grammar::GrammarDiagnostic& d : e.diagnostics()) text += (text.empty() ? "" : "; ") + d.str();
+    throw std::runtime_error("cannot load grammar: " + (text.empty() ? std::string(e.what()) : text));
+  }
+}
+
+}  // namespace
+
+class IntentGrammar : public beckon::Plugin {
+ public:
+  using Plugin::Plugin;
+
+  static beckon::TypeInfo info() {
+    using beckon::Param;
+    return {"intent.grammar",
+            beckon::Kind::recognizer,
+            "1.0.0",
+            "Maps utterance text to an intent with a JSGF grammar: the best parse's action slot is the "
+            "action, its other slots the intent's slots. Not confident enough or not in the grammar: no "
+            "intent, and the robot asks again.",
+            "Apache-2.0",
+            {Param::path("grammar", "",
+                         "JSGF grammar file; empty = the shipped movement.gram (share/beckon/grammars)"),
+             Param::real("min_confidence", 0.5, "utterances less confident than this are not understood")
+                 .range(0, 1),
+             Param::string("again_text", "Again, please.", "what to say when an utterance is not understood"),
+             Param::string("action_slot", "action", "the grammar slot that becomes Intent.action"),
+             Param::boolean("say_when_not_understood", true,
+                            "also say again_text when a sentence is not in the grammar")},
+            {beckon::reads<beckon_msg_Utterance>("utterance", "beckon/utterance", beckon::Qos::command,
+                                                 "sentences to understand"),
+             beckon::writes<beckon_msg_Intent>("intent", "beckon/intent", beckon::Qos::command,
+                                               "one intent per understood utterance"),
+             beckon::writes<std_msgs_msg_dds__String_>("say", "rt/beckon/say", beckon::Qos::command,
+                                                       "what the robot should say (asks to repeat)")}};
+  }
+
+  void on_configure() override {
+    grammar_.emplace(load_grammar(grammar_file(param<std::string>("grammar"))));
+    min_confidence_ = param<double>("min_confidence");
+    again_text_ = param<std::string>("again_text");
+    action_slot_ = param<std::string>("action_slot");
+    say_when_not_understood_ = param<bool>("say_when_not_understood");
+    intent_ = publisher<beckon_msg_Intent>("intent");
+    say_ = publisher<std_msgs_msg_dds__String_>("say");
+    subscribe<beckon_msg_Utterance>("utterance", [this](const beckon_msg_Utterance& u) { understand(u); });
+    log_info("grammar ", grammar_->name(), " with ", grammar_->public_rules().size(), " public rules");
+  }
+
+  void on_cleanup() override { grammar_.reset(); }
+
+ private:
+  void understand(const beckon_msg_Utterance& utterance) {
+    const std::string_view text = beckon::str(utterance.text);
+    // Written so that NaN (possible on a remapped topic without the command QoS) fails it too.
+    if (!(utterance.confidence >= min_confidence_)) {
+      log_info("not understood: '", beckon::printable(text), "' (confidence ", utterance.confidence, " < ",
+               min_confidence_, ")");
+      say(again_text_);
+      return;
+    }
+    const grammar::Match match = grammar_->match(text);
+    const grammar::Slot* action = match.matched ? match.slot(action_slot_) : nullptr;
+    if (!match.matched || !action || action->value.empty()) {
+      log_info(match.matched ? "no '" + action_slot_ + "' slot in the parse of: '" : "not in grammar: '",
+               beckon::printable(text), "'");
+      if (say_when_not_understood_) say(again_text_);
+      return;
+    }
+    beckon::Slots slots;
+    for (const grammar::Slot& slot : match.slots)
+      if (slot.name != action_slot_)
+        slots.emplace_back(slot.name, slot.number ? decimal_text(*slot.number) : slot.value);
+
+    beckon::Sample<beckon_msg_Intent> intent;
+    beckon::set_stamp(intent->header, now_ns(), "");
+    beckon::assign(intent->action, action->value);
+    beckon::assign(intent->slots, slots);
+    intent->confidence = utterance.confidence;
+    const std::string_view modality = beckon::str(utterance.modality);
+    beckon::assign(intent->modalities, modality.empty() ? std::vector<std::string>{}
+                                                        : std::vector<std::string>{std::string(modality)});
+    beckon::assign(intent->source, name());
+    beckon::assign(intent->text, text);
+    std::string slot_text;
+    for (const auto& [key, value] : slots) slot_text += " " + key + "=" + value;
+    log_info("intent ", action->value, slot_text, " <- '", beckon::printable(text), "' (", match.rule, ")");
+    if (!intent_.publish(*intent)) log_warn("could not publish an intent");
+  }
+
+  void say(const std::string& sentence) const {
+    if (sentence.empty()) return;
+    beckon::Sample<std_msgs_msg_dds__String_> message;
+    beckon::assign(message->data_, sentence);
+    if (!say_.publish(*message)) log_warn("could not publish on 'say'");
+  }
+
+  std::optional<grammar::Grammar> grammar_;  // set in on_configure, released on cleanup
+  double min_confidence_ = 0.5;
+  std::string again_text_;
+  std::string action_slot_;
+  bool say_when_not_understood_ = true;
+  beckon::Publisher<beckon_msg_Intent> intent_;
+  beckon::Publisher<std_msgs_msg_dds__String_> say_;
+};
+
+BECKON_PLUGIN(IntentGrammar)
