@@ -5,6 +5,7 @@ packages=(
   cmake g++ make pkg-config
   cyclonedds-dev cyclonedds-tools libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev jq
+  libespeak-ng-dev espeak-ng
 )
 missing=()
 for p in "${packages[@]}"; do

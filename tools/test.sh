@@ -12,5 +12,5 @@ ctest --test-dir build --output-on-failure -j2
 echo "== ASan + UBSan build =="
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DBECKON_SANITIZE=ON -DBECKON_BUILD_BENCH=OFF >/dev/null
 cmake --build build-asan -j2
-ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$PWD/tools/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure -j2 -L 'unit|conformance'

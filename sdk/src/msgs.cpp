@@ -54,6 +54,8 @@ BECKON_FIELDS(beckon_msg_AudioChunk, F("header", header); F("sample_rate", sampl
               F("channels", channels); F("samples", samples); F("sequence", sequence);
               F("source", source); F("end_of_stream", end_of_stream);
               F("utterance_id", utterance_id));
+BECKON_FIELDS(beckon_msg_SpeakingState, F("header", header); F("speaking", speaking); F("text", text);
+              F("source", source));
 BECKON_FIELDS(beckon_msg_Ping, F("seq", seq); F("sent_ns", sent_ns); F("payload", payload));
 #undef F
 #undef BECKON_FIELDS
@@ -255,6 +257,7 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<beckon_msg_Odometry>(),
       make_support<beckon_msg_Health>(),
       make_support<beckon_msg_AudioChunk>(),
+      make_support<beckon_msg_SpeakingState>(),
       make_support<beckon_msg_Ping>(),
   };
   static const std::vector<const TypeSupport*> list = [] {

@@ -33,3 +33,8 @@ beckon_unit_test(unit_grammar 160 test_grammar.cpp)
 target_link_libraries(unit_grammar PRIVATE beckon_grammar)
 beckon_unit_test(unit_intent_grammar 161 test_intent_grammar.cpp)
 add_dependencies(unit_intent_grammar intent_grammar)
+# output.espeak: links espeak-ng itself only to learn whether espeak can start here (skip if not).
+beckon_unit_test(unit_espeak 162 test_espeak.cpp)
+target_link_libraries(unit_espeak PRIVATE beckon_audio ${ESPEAK_NG_LIBRARY})
+target_include_directories(unit_espeak PRIVATE ${ESPEAK_NG_INCLUDE_DIR})
+add_dependencies(unit_espeak espeak_output)
