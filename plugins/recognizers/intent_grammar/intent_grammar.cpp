@@ -116,16 +116,7 @@ class IntentGrammar : public beckon::Plugin {
       if (slot.name != action_slot_)
         slots.emplace_back(slot.name, slot.number ? decimal_text(*slot.number) : slot.value);
 
-    beckon::Sample<beckon_msg_Intent> intent;
-    beckon::set_stamp(intent->header, now_ns(), "");
-    beckon::assign(intent->action, action->value);
-    beckon::assign(intent->slots, slots);
-    intent->confidence = utterance.confidence;
-    const std::string_view modality = beckon::str(utterance.modality);
-    beckon::assign(intent->modalities, modality.empty() ? std::vector<std::string>{}
-                                                        : std::vector<std::string>{std::string(modality)});
-    beckon::assign(intent->source, name());
-    beckon::assign(intent->text, text);
+    const auto intent = beckon::intent_for(utterance, action->value, slots, name(), now_ns());
     std::string slot_text;
     for (const auto& [key, value] : slots) slot_text += " " + key + "=" + value;
     log_info("intent ", action->value, slot_text, " <- '", beckon::printable(text), "' (", match.rule, ")");

@@ -219,16 +219,7 @@ class IntentKeywords : public beckon::Plugin {
       return;
     }
     const beckon::Slots slots = slots_of_words(words);
-    beckon::Sample<beckon_msg_Intent> intent;
-    beckon::set_stamp(intent->header, now_ns(), "");
-    beckon::assign(intent->action, action->name);
-    beckon::assign(intent->slots, slots);
-    intent->confidence = utterance.confidence;
-    const std::string_view modality = beckon::str(utterance.modality);
-    beckon::assign(intent->modalities, modality.empty() ? std::vector<std::string>{}
-                                                        : std::vector<std::string>{std::string(modality)});
-    beckon::assign(intent->source, name());
-    beckon::assign(intent->text, text);
+    const auto intent = beckon::intent_for(utterance, action->name, slots, name(), now_ns());
     std::string slot_text;
     for (const auto& [key, value] : slots) slot_text += " " + key + "=" + value;
     log_info("intent ", action->name, slot_text, " <- '", beckon::printable(text), "'");

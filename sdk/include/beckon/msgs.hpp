@@ -169,6 +169,22 @@ inline std::string slot(const dds_sequence_beckon_msg_KeyValue& seq, std::string
   return std::string(fallback);
 }
 
+// The intent that answers an utterance: its confidence, modality and words carried over.
+inline Sample<beckon_msg_Intent> intent_for(const beckon_msg_Utterance& utterance, std::string_view action,
+                                            const Slots& slots, std::string_view source, std::int64_t stamp_ns) {
+  Sample<beckon_msg_Intent> intent;
+  set_stamp(intent->header, stamp_ns, "");
+  assign(intent->action, action);
+  assign(intent->slots, slots);
+  intent->confidence = utterance.confidence;
+  const std::string_view modality = str(utterance.modality);
+  assign(intent->modalities,
+         modality.empty() ? std::vector<std::string>{} : std::vector<std::string>{std::string(modality)});
+  assign(intent->source, source);
+  assign(intent->text, str(utterance.text));
+  return intent;
+}
+
 inline std::vector<std::string> strings_of(const dds_sequence_string& seq) {
   std::vector<std::string> out;
   for (std::uint32_t i = 0; i < seq._length; ++i) out.emplace_back(str(seq._buffer[i]));
