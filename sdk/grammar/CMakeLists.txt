@@ -1,5 +1,5 @@
 # JSGF grammars: parsing, matching with tags/slots/numbers, expansion. Pure C++20.
-add_library(beckon_grammar SHARED src/parse.cpp src/match.cpp src/numbers.cpp)
+add_library(beckon_grammar SHARED src/parse.cpp src/match.cpp src/numbers.cpp src/export.cpp)
 add_library(beckon::grammar ALIAS beckon_grammar)
 target_include_directories(beckon_grammar PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -38,8 +38,14 @@ BECKON_FIELDS(geometry_msgs_msg_dds__TwistWithCovariance_, F("twist", twist_); F
 BECKON_FIELDS(nav_msgs_msg_dds__Odometry_, F("header", header_); F("child_frame_id", child_frame_id_);
               F("pose", pose_); F("twist", twist_));
 BECKON_FIELDS(beckon_msg_KeyValue, F("key", key); F("value", value));
+BECKON_FIELDS(beckon_msg_Word, F("text", text); F("start", start); F("end", end);
+              F("confidence", confidence));
 BECKON_FIELDS(beckon_msg_Utterance, F("header", header); F("text", text); F("confidence", confidence);
-              F("modality", modality); F("source", source); F("slots", slots));
+              F("modality", modality); F("source", source); F("slots", slots); F("words", words);
+              F("alternatives", alternatives); F("rule", rule); F("tags", tags);
+              F("utterance_id", utterance_id); F("speech_start_ns", speech_start_ns);
+              F("speech_end_ns", speech_end_ns); F("has_direction", has_direction);
+              F("direction", direction));
 BECKON_FIELDS(beckon_msg_Intent, F("header", header); F("action", action); F("slots", slots);
               F("confidence", confidence); F("modalities", modalities); F("source", source);
               F("text", text));
@@ -56,6 +62,8 @@ BECKON_FIELDS(beckon_msg_AudioChunk, F("header", header); F("sample_rate", sampl
               F("utterance_id", utterance_id));
 BECKON_FIELDS(beckon_msg_SpeakingState, F("header", header); F("speaking", speaking); F("text", text);
               F("source", source));
+BECKON_FIELDS(beckon_msg_SoundDirection, F("header", header); F("azimuth", azimuth);
+              F("confidence", confidence); F("level_db", level_db); F("source", source));
 BECKON_FIELDS(beckon_msg_Ping, F("seq", seq); F("sent_ns", sent_ns); F("payload", payload));
 #undef F
 #undef BECKON_FIELDS
@@ -258,6 +266,7 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<beckon_msg_Health>(),
       make_support<beckon_msg_AudioChunk>(),
       make_support<beckon_msg_SpeakingState>(),
+      make_support<beckon_msg_SoundDirection>(),
       make_support<beckon_msg_Ping>(),
   };
   static const std::vector<const TypeSupport*> list = [] {

@@ -38,3 +38,12 @@ beckon_unit_test(unit_espeak 162 test_espeak.cpp)
 target_link_libraries(unit_espeak PRIVATE beckon_audio ${ESPEAK_NG_LIBRARY})
 target_include_directories(unit_espeak PRIVATE ${ESPEAK_NG_INCLUDE_DIR})
 add_dependencies(unit_espeak espeak_output)
+# audio.direction: its DSP library directly, and the plugin fed by audio.file; speech from the
+# espeak-ng program, and the shared corpora's recordings when present (skipped without them).
+beckon_unit_test(unit_audio_direction 165 test_audio_direction.cpp)
+target_link_libraries(unit_audio_direction PRIVATE audio_direction_dsp beckon_audio)
+add_dependencies(unit_audio_direction audio_direction audio_file)
+target_compile_definitions(unit_audio_direction PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+# audio.alsa: real capture from alsa-lib's null PCM and devices built on it (no sound card needed).
+beckon_unit_test(unit_audio_alsa 166 test_audio_alsa.cpp)
+add_dependencies(unit_audio_alsa audio_alsa)

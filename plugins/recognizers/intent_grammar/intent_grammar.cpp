@@ -1,8 +1,6 @@
 // intent.grammar: utterance text -> intent by a JSGF grammar. Typed and spoken sentences go
 // through the same parser, so "go to the kitchen" gives the same intent whichever way it came.
 // The grammar's tags name the action (the `action_slot` slot) and the other slots.
-#include <array>
-#include <charconv>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -18,33 +16,13 @@ namespace {
 
 namespace grammar = beckon::grammar;
 
-// Shortest decimal text that reads back as the same double: 10 -> "10", 0.5 -> "0.5".
-std::string decimal_text(double value) {
-  std::array<char, 32> buf{};
-  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), value);
-  return ec == std::errc() ? std::string(buf.data(), end) : std::to_string(value);
-}
-
-// The grammar file a `grammar` value names; empty means the shipped movement grammar, found at
-// run time so the default works in the build tree and after install alike.
-std::filesystem::path grammar_file(const std::string& configured) {
-  if (!configured.empty()) return configured;
-  const std::filesystem::path shipped = grammar::shipped_grammar_dir();
-  if (shipped.empty())
-    throw std::runtime_error("parameter 'grammar' is empty and the shipped grammar folder was not found");
-  return shipped / "movement.gram";
-}
-
-// Loads a grammar, turning a GrammarError into one exception whose text is every
-// file:line:column diagnostic, which the host shows as the instance's error.
+// A GrammarError becomes one exception whose text is every file:line:column diagnostic,
+// which the host shows as the instance's error.
 grammar::Grammar load_grammar(const std::filesystem::path& file) {
   try {
     return grammar::Grammar::load(file);
   } catch (const grammar::GrammarError& e) {
-    // One line, as health errors and log lines are: the diagnostics joined by "; ".
-    std::string text;
-    for (const grammar::GrammarDiagnostic& d : e.diagnostics()) text += (text.empty() ? "" : "; ") + d.str();
-    throw std::runtime_error("cannot load grammar: " + (text.empty() ? std::string(e.what()) : text));
+    throw std::runtime_error("cannot load grammar: " + e.summary());
   }
 }
 
@@ -80,7 +58,7 @@ class IntentGrammar : public beckon::Plugin {
   }
 
   void on_configure() override {
-    grammar_.emplace(load_grammar(grammar_file(param<std::string>("grammar"))));
+    grammar_.emplace(load_grammar(grammar::grammar_file_or_shipped(param<std::string>("grammar"))));
     min_confidence_ = param<double>("min_confidence");
     again_text_ = param<std::string>("again_text");
     action_slot_ = param<std::string>("action_slot");
@@ -114,7 +92,7 @@ class IntentGrammar : public beckon::Plugin {
     beckon::Slots slots;
     for (const grammar::Slot& slot : match.slots)
       if (slot.name != action_slot_)
-        slots.emplace_back(slot.name, slot.number ? decimal_text(*slot.number) : slot.value);
+        slots.emplace_back(slot.name, slot.text());
 
     const auto intent = beckon::intent_for(utterance, action->value, slots, name(), now_ns());
     std::string slot_text;

@@ -62,6 +62,7 @@ BECKON_MSG_TRAITS(beckon_msg_Odometry, "beckon::msg::Odometry");
 BECKON_MSG_TRAITS(beckon_msg_Health, "beckon::msg::Health");
 BECKON_MSG_TRAITS(beckon_msg_AudioChunk, "beckon::msg::AudioChunk");
 BECKON_MSG_TRAITS(beckon_msg_SpeakingState, "beckon::msg::SpeakingState");
+BECKON_MSG_TRAITS(beckon_msg_SoundDirection, "beckon::msg::SoundDirection");
 BECKON_MSG_TRAITS(beckon_msg_Ping, "beckon::msg::Ping");
 #undef BECKON_MSG_TRAITS
 

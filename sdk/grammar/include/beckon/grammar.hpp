@@ -34,6 +34,8 @@ class GrammarError : public std::runtime_error {
  public:
   explicit GrammarError(std::vector<GrammarDiagnostic> diagnostics);
   const std::vector<GrammarDiagnostic>& diagnostics() const { return diagnostics_; }
+  // Every diagnostic on one line, joined by "; " (for health errors and log lines).
+  std::string summary() const;
 
  private:
   std::vector<GrammarDiagnostic> diagnostics_;
@@ -45,6 +47,10 @@ struct Slot {
   std::string name;
   std::string value;
   std::optional<double> number;
+
+  // The value as a slot carries it on the bus: the number in shortest form ("10", "2.5")
+  // when there is one, otherwise the text.
+  std::string text() const;
 };
 
 struct Match {
@@ -81,6 +87,12 @@ class Grammar {
   // the public rules. The best parse wins: highest score, then the earlier alternative / rule.
   Match match(std::string_view sentence) const;
 
+  // The whole grammar (imports resolved) as one self-contained JSGF text without tags, with a
+  // single public rule <beckon_root> over the public rules: what a speech decoder is given.
+  std::string to_jsgf() const;
+  // Every word the grammar can produce, lower-cased and sorted.
+  const std::vector<std::string>& vocabulary() const;
+
   // Accepted sentences, each as space-separated words, without duplicates.
   std::vector<std::string> expand(const ExpandOptions& options = {}) const;
 
@@ -110,5 +122,10 @@ std::vector<std::string> normalize_words(std::string_view sentence);
 // Folder of the grammars shipped with beckon (share/beckon/grammars), for `import <numbers.*>`
 // from anywhere: used as a last import fallback. Empty path when unknown.
 std::filesystem::path shipped_grammar_dir();
+
+// The grammar file a plugin's `grammar` parameter names; empty = the shipped grammar
+// `shipped_name`, found at run time. Throws std::runtime_error when that is not found.
+std::filesystem::path grammar_file_or_shipped(const std::string& configured,
+                                              const std::string& shipped_name = "movement.gram");
 
 }  // namespace beckon::grammar
