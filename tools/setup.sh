@@ -6,6 +6,8 @@ packages=(
   cyclonedds-dev cyclonedds-tools libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev jq
   libespeak-ng-dev espeak-ng
+  pocketsphinx pocketsphinx-en-us libpocketsphinx-dev libsphinxbase-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
 )
 missing=()
 for p in "${packages[@]}"; do

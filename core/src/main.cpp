@@ -1,5 +1,10 @@
 // beckon: the host's command line. Exit codes: 0 ok, 1 runtime failure, 2 bad input or config.
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
@@ -46,6 +51,11 @@ Grammars (JSGF)
                          print sentences the grammar accepts, one per line
   grammar parse (GRAMMAR | --config CONFIG) SENTENCE
                          match a sentence; print rule, tags and slots as JSON
+
+Evaluation
+  eval speech --grammar GRAMMAR --labels LABELS.tsv [--root DIR] [--json] [--plot PNG]
+                         decode recordings like speech.pocketsphinx and score them
+                         (beckon eval speech --help for all options)
 
 Plugins are found in $BECKON_PLUGIN_PATH (colon-separated), <prefix>/lib/beckon/plugins next to
 this executable, and the install prefix. Exit codes: 0 ok, 1 runtime failure, 2 bad input.
@@ -332,6 +342,29 @@ Args parse_args(int argc, char** argv, int first, const std::vector<std::string>
   return a;
 }
 
+// `beckon eval KIND ...` runs beckon-eval-KIND from this executable's folder with the rest of
+// the arguments.
+int exec_evaluator(int argc, char** argv) {
+  if (argc < 3 || std::string(argv[2]).rfind('-', 0) == 0) {
+    std::cerr << "usage: beckon eval speech --grammar GRAMMAR --labels LABELS.tsv [...]\n";
+    return 2;
+  }
+  const std::string kind = argv[2];
+  if (kind != "speech") {
+    std::cerr << "beckon eval: unknown evaluation '" << kind << "' (known: speech)\n";
+    return 2;
+  }
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path program = self.parent_path() / ("beckon-eval-" + kind);
+  std::vector<char*> args{const_cast<char*>(program.c_str())};
+  for (int i = 3; i < argc; ++i) args.push_back(argv[i]);
+  args.push_back(nullptr);
+  ::execv(program.c_str(), args.data());
+  std::cerr << "beckon eval: cannot run " << program.string() << ": " << std::strerror(errno) << "\n";
+  return 2;
+}
+
 }  // namespace beckon::cli
 
 int main(int argc, char** argv) {
@@ -342,6 +375,8 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
+  // Evaluators are separate programs next to this one, so the host does not load decoders.
+  if (command == "eval") return exec_evaluator(argc, argv);
   const Args args = parse_args(argc, argv, 2,
                                {"--set", "--duration", "--bus-log", "--log-level", "--type", "--count",
                                 "--timeout", "--rate", "--domain", "--wait", "--clock", "--limit", "--config"});

@@ -89,7 +89,7 @@ beckon_integration_test(Bus.RosStringSentenceBecomesIntent 120)
 beckon_integration_test(Conformance.EveryBundledLibraryAndListedTypePasses 300 conformance)
 beckon_integration_test(Conformance.CheckRejectsNonPlugins 30)
 # ... and each bundled type by name, the way a user certifies an installed plugin.
-foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar backend.diffdrive_sim output.espeak audio.direction)
+foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim output.espeak audio.direction)
   add_test(NAME conformance.${type} COMMAND beckon check ${type})
   set_tests_properties(conformance.${type} PROPERTIES
     ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)

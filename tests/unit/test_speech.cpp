@@ -1,0 +1,443 @@
+// speech.pocketsphinx: the endpointer on synthetic signals; real pocketsphinx decoding of
+// espeak-ng speech (several voices and speeds) through the same stream, grammar and confidence
+// the plugin uses; rejection of words outside the grammar and of noise; the shared recordings
+// when present; and the plugin on the real bus (audio.file -> speech.pocketsphinx) including
+// mute while the robot speaks and audio at the wrong rate.
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "beckon/audio.hpp"
+#include "beckon/grammar.hpp"
+#include "beckon/host/runtime.hpp"
+#include "endpointer.hpp"
+#include "recognizer.hpp"
+#include "stream.hpp"
+#include "test_util.hpp"
+
+#ifndef BECKON_SHARED_DATA_DIR
+#error "BECKON_SHARED_DATA_DIR must be defined"
+#endif
+
+namespace beckon::test {
+namespace {
+
+namespace audio = beckon::audio;
+namespace speech = beckon::speech;
+namespace grammar = beckon::grammar;
+
+constexpr int kRate = 16000;
+
+std::vector<std::int16_t> tone(double seconds, double amplitude, double hz = 440) {
+  std::vector<std::int16_t> out(static_cast<std::size_t>(seconds * kRate));
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = static_cast<std::int16_t>(amplitude * 32767 * std::sin(2 * M_PI * hz * static_cast<double>(i) / kRate));
+  return out;
+}
+
+std::vector<std::int16_t> noise(double seconds, double amplitude, unsigned seed = 7) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, amplitude * 32767);
+  std::vector<std::int16_t> out(static_cast<std::size_t>(seconds * kRate));
+  for (auto& s : out) s = static_cast<std::int16_t>(std::clamp(n(rng), -32767.0, 32767.0));
+  return out;
+}
+
+void append(std::vector<std::int16_t>& to, const std::vector<std::int16_t>& more) {
+  to.insert(to.end(), more.begin(), more.end());
+}
+
+// espeak-ng, the program, into a 16 kHz mono signal; nullopt when it is not installed.
+std::optional<std::vector<std::int16_t>> espeak(const TempDir& dir, const std::string& text,
+                                                const std::string& voice = "en-us", int speed = 160) {
+  static int counter = 0;
+  const fs::path wav = dir.path() / ("say" + std::to_string(counter++) + ".wav");
+  const std::string cmd = "espeak-ng -v " + voice + " -s " + std::to_string(speed) + " -w '" + wav.string() +
+                          "' \"" + text + "\" > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) return std::nullopt;
+  audio::Pcm16 pcm = audio::resample(audio::downmix_to_mono(audio::read_wav(wav)), kRate);
+  return pcm.samples;
+}
+
+const grammar::Grammar& movement() {
+  static const grammar::Grammar g = grammar::Grammar::load(grammar::shipped_grammar_dir() / "movement.gram");
+  return g;
+}
+
+speech::RecognizerOptions options_for(const grammar::Grammar& g) {
+  speech::RecognizerOptions o;
+  const fs::path model = speech::default_model_dir();
+  o.acoustic_model = model / "en-us";
+  o.dictionary = model / "cmudict-en-us.dict";
+  o.language_model = model / "en-us.lm.bin";
+  o.jsgf = g.to_jsgf();
+  o.grammar_words = g.vocabulary();
+  return o;
+}
+
+bool model_installed() { return fs::is_directory(speech::default_model_dir() / "en-us"); }
+
+// One stretch of audio (with a second of silence before and after, as a microphone gives)
+// through the stream; every utterance it produced.
+std::vector<speech::StreamResult> decode(speech::Recognizer& r, const grammar::Grammar& g,
+                                         const std::vector<std::int16_t>& speech_audio) {
+  speech::StreamRecognizer stream(r, {}, [&g](const std::string& p) { return !p.empty() && g.match(p).matched; });
+  std::vector<std::int16_t> all(kRate / 2, 0);
+  append(all, speech_audio);
+  append(all, std::vector<std::int16_t>(kRate, 0));
+  std::vector<speech::StreamResult> out;
+  const std::span<const std::int16_t> s(all);
+  for (std::size_t i = 0; i < s.size(); i += 320)
+    for (auto& res : stream.feed(s.subspan(i, std::min<std::size_t>(320, s.size() - i)))) out.push_back(std::move(res));
+  if (auto res = stream.end_utterance()) out.push_back(std::move(*res));
+  return out;
+}
+
+// The slots a sentence means under the movement grammar ("ten metres" = "ten meters").
+std::map<std::string, std::string> meaning(const std::string& sentence) {
+  std::map<std::string, std::string> out;
+  for (const grammar::Slot& s : movement().match(sentence).slots) out[s.name] = s.text();
+  return out;
+}
+
+class SpeechDecoding : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (model_installed()) recognizer_ = std::make_unique<speech::Recognizer>(options_for(movement()));
+  }
+  static void TearDownTestSuite() { recognizer_.reset(); }
+  void SetUp() override {
+    if (!recognizer_) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  }
+  static std::unique_ptr<speech::Recognizer> recognizer_;
+  TempDir dir_;
+};
+std::unique_ptr<speech::Recognizer> SpeechDecoding::recognizer_;
+
+// --- endpointer ------------------------------------------------------------------------------
+
+TEST(Endpointer, FindsABurstAndEndsAfterTheLongPause) {
+  speech::Endpointer ep;
+  std::vector<std::int16_t> audio = noise(1.0, 0.001);
+  append(audio, tone(0.6, 0.3));
+  append(audio, noise(1.0, 0.001, 8));
+  std::vector<std::pair<speech::EndpointEvent, std::uint64_t>> events;
+  for (std::size_t i = 0; i + 160 <= audio.size(); i += 160) {
+    const auto e = ep.feed_frame(std::span<const std::int16_t>(audio).subspan(i, 160));
+    if (e != speech::EndpointEvent::none) events.emplace_back(e, ep.position());
+  }
+  ASSERT_GE(events.size(), 2u);
+  EXPECT_EQ(events.front().first, speech::EndpointEvent::speech_started);
+  EXPECT_NEAR(static_cast<double>(ep.speech_start_sample()), kRate * 1.0, 160 * 2);
+  EXPECT_EQ(events.back().first, speech::EndpointEvent::speech_ended);
+  EXPECT_NEAR(static_cast<double>(ep.speech_end_sample()), kRate * 1.6, 160 * 2);
+  // Decided one long pause (500 ms) after the burst ended.
+  EXPECT_NEAR(static_cast<double>(events.back().second), kRate * 2.1, 160 * 3);
+}
+
+TEST(Endpointer, AClickIsNotSpeechAndSteadyNoiseNeverIs) {
+  speech::Endpointer ep;
+  std::vector<std::int16_t> audio = noise(0.5, 0.001);
+  append(audio, tone(0.07, 0.5));  // 70 ms knock: shorter than min_speech_ms
+  append(audio, noise(1.0, 0.001, 9));
+  append(audio, noise(600.0, 0.05, 10));  // ten minutes of loud steady noise (fan, traffic)
+  int ended = 0, discarded = 0;
+  for (std::size_t i = 0; i + 160 <= audio.size(); i += 160) {
+    const auto e = ep.feed_frame(std::span<const std::int16_t>(audio).subspan(i, 160));
+    ended += e == speech::EndpointEvent::speech_ended ? 1 : 0;
+    discarded += e == speech::EndpointEvent::discarded ? 1 : 0;
+  }
+  EXPECT_EQ(discarded, 2);  // the knock, and the onset of the noise before the floor learnt it
+  EXPECT_LE(ended, 1) << "steady noise must not keep producing utterances";
+  EXPECT_GT(ep.noise_floor_db(), -40.0) << "the floor followed the noise";
+}
+
+TEST(Endpointer, DigitalSilenceIsNeverSpeech) {
+  speech::Endpointer ep;
+  const std::vector<std::int16_t> silence(kRate * 5, 0);
+  for (std::size_t i = 0; i + 160 <= silence.size(); i += 160)
+    EXPECT_EQ(ep.feed_frame(std::span<const std::int16_t>(silence).subspan(i, 160)), speech::EndpointEvent::none);
+}
+
+// --- real decoding ---------------------------------------------------------------------------
+
+TEST_F(SpeechDecoding, EspeakCommandsInSeveralVoicesAndSpeedsAreUnderstood) {
+  const std::vector<std::string> commands = {"go forward ten meters", "stop", "go back two meters",
+                                             "turn right ninety degrees"};
+  const std::vector<std::pair<std::string, int>> voices = {{"en-us", 140}, {"en-us", 175}, {"en", 160},
+                                                           {"en-us+m3", 150}};
+  int right = 0, total = 0, wrong_accepted = 0;
+  for (const auto& [voice, speed] : voices)
+    for (const std::string& command : commands) {
+      const auto audio = espeak(dir_, command, voice, speed);
+      if (!audio) GTEST_SKIP() << "espeak-ng is not installed";
+      ++total;
+      const auto results = decode(*recognizer_, movement(), *audio);
+      const speech::StreamResult* best = nullptr;
+      for (const auto& r : results)
+        if (!best || r.recognition.confidence > best->recognition.confidence) best = &r;
+      const bool accepted = best && best->recognition.confidence >= 0.5;
+      const bool same = best && meaning(best->recognition.text) == meaning(command);
+      right += accepted && same ? 1 : 0;
+      wrong_accepted += accepted && !same ? 1 : 0;
+      std::printf("[%s %d] '%s' -> '%s' (%.3f)\n", voice.c_str(), speed, command.c_str(),
+                  best ? best->recognition.text.c_str() : "", best ? best->recognition.confidence : 0.0);
+      if (best && accepted) {
+        // Word timings lie inside the utterance and in order.
+        double last = 0;
+        for (const auto& w : best->recognition.words) {
+          EXPECT_GE(w.start_s, last - 1e-9);
+          EXPECT_GT(w.end_s, w.start_s);
+          last = w.end_s;
+        }
+      }
+    }
+  // Measured here: 10 of 16 right, 5 wrong commands (espeak's "ten" is often heard as "two",
+  // "ninety" as "twenty"): pocketsphinx's en-us model and espeak's voice do not agree well.
+  EXPECT_GE(right, total * 6 / 10) << right << " of " << total;
+  EXPECT_LE(wrong_accepted, total * 4 / 10);
+}
+
+// Slots and the early end, on a voice and speed pocketsphinx hears right (accuracy over voices
+// is the test above).
+TEST_F(SpeechDecoding, GoForwardTenMetersGivesItsSlots) {
+  const auto audio = espeak(dir_, "go forward ten meters", "en-us", 175);
+  if (!audio) GTEST_SKIP() << "espeak-ng is not installed";
+  const auto results = decode(*recognizer_, movement(), *audio);
+  ASSERT_EQ(results.size(), 1u);
+  const auto m = meaning(results[0].recognition.text);
+  EXPECT_EQ(m, (std::map<std::string, std::string>{
+                   {"action", "move"}, {"direction", "forward"}, {"distance", "10"}, {"unit", "meters"}}))
+      << results[0].recognition.text;
+  EXPECT_GE(results[0].recognition.confidence, 0.5);
+  // Ended at the short pause because the sentence was complete: well before the long one.
+  EXPECT_TRUE(results[0].early);
+  EXPECT_LE(results[0].decided_sample - results[0].speech_end_sample, static_cast<std::uint64_t>(kRate * 0.15));
+}
+
+TEST_F(SpeechDecoding, WordsOutsideTheGrammarAreNotCommands) {
+  int accepted = 0, total = 0;
+  for (const char* text : {"banana", "what a lovely day", "hello there my friend", "the weather is nice"}) {
+    const auto audio = espeak(dir_, text);
+    if (!audio) GTEST_SKIP() << "espeak-ng is not installed";
+    for (const auto& r : decode(*recognizer_, movement(), *audio)) {
+      ++total;
+      if (r.recognition.confidence >= 0.5 && movement().match(r.recognition.text).matched) {
+        ++accepted;
+        ADD_FAILURE() << "'" << text << "' became the command '" << r.recognition.text << "'";
+      }
+    }
+  }
+  EXPECT_EQ(accepted, 0) << "of " << total;
+}
+
+TEST_F(SpeechDecoding, NoiseAndSilenceGiveNoCommand) {
+  std::vector<std::int16_t> audio = noise(2.0, 0.002);
+  append(audio, noise(0.8, 0.2, 11));  // a burst of loud noise
+  append(audio, noise(2.0, 0.002, 12));
+  append(audio, std::vector<std::int16_t>(kRate * 3, 0));
+  for (const auto& r : decode(*recognizer_, movement(), audio))
+    EXPECT_FALSE(r.recognition.confidence >= 0.5 && movement().match(r.recognition.text).matched)
+        << "noise became '" << r.recognition.text << "'";
+}
+
+TEST_F(SpeechDecoding, ConfidenceFollowsTheCalibration) {
+  const speech::Calibration c{0.2, -1.0};
+  EXPECT_NEAR(c(5.0), 0.5, 1e-12);
+  EXPECT_LT(c(0.0), 0.5);
+  EXPECT_GT(c(30.0), 0.99);
+}
+
+TEST(SpeechRecognizer, AWordMissingFromTheDictionaryIsAClearError) {
+  if (!model_installed()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  const auto g = grammar::Grammar::parse("#JSGF V1.0;\ngrammar g;\npublic <a> = go zorblaxqt;\n");
+  try {
+    speech::Recognizer r(options_for(g));
+    FAIL() << "no error";
+  } catch (const speech::SpeechError& e) {
+    EXPECT_NE(std::string(e.what()).find("zorblaxqt"), std::string::npos) << e.what();
+  }
+  auto o = options_for(g);
+  o.pronunciations = {{"zorblaxqt", "Z AO R B L AE K S"}};
+  EXPECT_NO_THROW(speech::Recognizer r(o));  // the pronunciations parameter fixes it
+}
+
+TEST(SpeechRecognizer, AMissingModelIsAClearError) {
+  auto o = options_for(movement());
+  o.acoustic_model = "/nonexistent/model";
+  try {
+    speech::Recognizer r(o);
+    FAIL() << "no error";
+  } catch (const speech::SpeechError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/model"), std::string::npos) << e.what();
+  }
+}
+
+// --- shared recordings -----------------------------------------------------------------------
+
+TEST_F(SpeechDecoding, SharedGoForwardRecording) {
+  const fs::path file = fs::path(BECKON_SHARED_DATA_DIR) / "speech/pocketsphinx/goforward.raw";
+  if (!fs::exists(file)) GTEST_SKIP() << "shared recording " << file << " is absent";
+  const audio::Pcm16 pcm = audio::read_raw(file, {16000, 1});
+  const auto results = decode(*recognizer_, movement(), pcm.samples);
+  ASSERT_FALSE(results.empty());
+  const auto m = meaning(results.back().recognition.text);
+  EXPECT_EQ(results.back().recognition.text, "go forward ten meters");
+  EXPECT_EQ(m.at("action"), "move");
+  EXPECT_EQ(m.at("direction"), "forward");
+  EXPECT_EQ(m.at("distance"), "10");
+  EXPECT_EQ(m.at("unit"), "meters");
+}
+
+// --- the plugin on the bus -------------------------------------------------------------------
+
+class SpeechPlugin : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!model_installed()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+    for (const char* lib : {"libbeckon_audio_file.so", "libbeckon_speech_pocketsphinx.so"})
+      registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / lib);
+  }
+
+  std::unique_ptr<host::Runtime> make(const std::string& file_params, const std::string& speech_params = "{}") {
+    const std::string yaml = "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) +
+                             "\nclock: replay\nlinger: 0\nqos:\n  " + audio_topic_ +
+                             ": {reliability: reliable, depth: 1000}\ninstances:\n  - name: mic\n    plugin: audio.file\n"
+                             "    params: " + file_params + "\n    remap: {audio: " + audio_topic_ + "}\n" +
+                             "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n    params: " +
+                             speech_params + "\n    remap: {audio: " + audio_topic_ + ", utterance: " +
+                             utterance_topic_ + ", speaking: " + speaking_topic_ + "}\n";
+    host::Runtime::Options o;
+    o.log_level = BECKON_LOG_ERROR;
+    o.publish_health = false;
+    auto rt = std::make_unique<host::Runtime>(host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
+    const host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+    utterances_ = std::make_unique<TestReader<beckon_msg_Utterance>>(rt->participant(), utterance_topic_, q.get());
+    EXPECT_TRUE(utterances_->ok());
+    return rt;
+  }
+
+  void run(host::Runtime& rt, double seconds) {
+    rt.spin(seconds);
+    for (int i = 0; i < 20; ++i) {
+      rt.spin(0.001);
+      utterances_->take([&](const beckon_msg_Utterance& u) {
+        std::map<std::string, std::string> slots;
+        for (const auto& [k, v] : slots_of(u.slots)) slots[k] = v;
+        std::string words;
+        for (std::uint32_t w = 0; w < u.words._length; ++w) words += std::string(str(u.words._buffer[w].text)) + " ";
+        seen_words_.push_back(words);
+        seen_.push_back({std::string(str(u.text)), u.confidence, std::string(str(u.modality)), slots,
+                         u.words._length, u.speech_end_ns > u.speech_start_ns, std::string(str(u.utterance_id))});
+      });
+    }
+  }
+
+  fs::path wav_of(const std::string& text, const std::string& name) {
+    const auto audio = espeak(dir_, text, "en-us", 175);
+    if (!audio) return {};
+    audio::Pcm16 pcm{kRate, 1, *audio};
+    std::vector<std::int16_t> padded(kRate / 2, 0);
+    append(padded, pcm.samples);
+    append(padded, std::vector<std::int16_t>(kRate, 0));
+    pcm.samples = padded;
+    return write_wav(name, pcm);
+  }
+
+  fs::path write_wav(const std::string& name, const audio::Pcm16& pcm) {
+    std::string bytes = "RIFF0000WAVEfmt ";
+    auto put32 = [&](std::uint32_t v) { for (int i = 0; i < 4; ++i) bytes += static_cast<char>((v >> (8 * i)) & 0xff); };
+    auto put16 = [&](std::uint16_t v) { for (int i = 0; i < 2; ++i) bytes += static_cast<char>((v >> (8 * i)) & 0xff); };
+    put32(16); put16(1); put16(pcm.channels); put32(pcm.sample_rate); put32(pcm.sample_rate * 2 * pcm.channels);
+    put16(static_cast<std::uint16_t>(2 * pcm.channels)); put16(16);
+    bytes += "data";
+    put32(static_cast<std::uint32_t>(pcm.samples.size() * 2));
+    for (const std::int16_t s : pcm.samples) put16(static_cast<std::uint16_t>(s));
+    return dir_.write(name, bytes);
+  }
+
+  struct Seen {
+    std::string text;
+    double confidence;
+    std::string modality;
+    std::map<std::string, std::string> slots;
+    std::uint32_t words;
+    bool timed;
+    std::string utterance_id;
+  };
+
+  host::Registry registry_;
+  TempDir dir_;
+  const std::string instance_ = "speech_" + std::to_string(getpid());
+  const std::string audio_topic_ = unique_topic("audio");
+  const std::string utterance_topic_ = unique_topic("utterance");
+  const std::string speaking_topic_ = unique_topic("speaking");
+  std::unique_ptr<TestReader<beckon_msg_Utterance>> utterances_;
+  std::vector<Seen> seen_;
+  std::vector<std::string> seen_words_;
+};
+
+TEST_F(SpeechPlugin, SpokenCommandBecomesAnUtteranceWithSlotsAndTimings) {
+  // A sentence every espeak voice above is heard right in.
+  const fs::path wav = wav_of("go back two meters", "go.wav");
+  if (wav.empty()) GTEST_SKIP() << "espeak-ng is not installed";
+  auto rt = make("{input: " + wav.string() + ", realtime: true}");
+  ASSERT_TRUE(rt->start());
+  run(*rt, 6.0);
+  ASSERT_EQ(seen_.size(), 1u);
+  EXPECT_EQ(seen_[0].modality, "speech");
+  EXPECT_GE(seen_[0].confidence, 0.5);
+  EXPECT_EQ(seen_[0].slots.at("distance"), "2");
+  EXPECT_EQ(seen_[0].slots.at("direction"), "backward");
+  EXPECT_EQ(seen_[0].words, 4u) << seen_words_[0];
+  EXPECT_TRUE(seen_[0].timed);
+  EXPECT_EQ(seen_[0].utterance_id, wav.string());
+  rt->stop();
+}
+
+TEST_F(SpeechPlugin, AudioIsIgnoredWhileTheRobotSpeaks) {
+  const fs::path wav = wav_of("go forward ten meters", "go.wav");
+  if (wav.empty()) GTEST_SKIP() << "espeak-ng is not installed";
+  auto rt = make("{input: " + wav.string() + ", realtime: true}");
+  // The robot's speaking state, latched as output.espeak publishes it.
+  TestWriter<beckon_msg_SpeakingState> speaking(rt->participant(), speaking_topic_,
+                                                host::make_qos(BECKON_QOS_STATE).get());
+  ASSERT_TRUE(speaking.ok());
+  Sample<beckon_msg_SpeakingState> state;
+  state->speaking = true;
+  assign(state->text, "I am talking");
+  ASSERT_TRUE(speaking.write(*state));
+  ASSERT_TRUE(rt->start());
+  run(*rt, 6.0);
+  EXPECT_TRUE(seen_.empty()) << "heard '" << (seen_.empty() ? "" : seen_[0].text) << "' while speaking";
+  rt->stop();
+}
+
+TEST_F(SpeechPlugin, AudioAtTheWrongRateIsRefusedNotDecoded) {
+  const fs::path wav = wav_of("go forward ten meters", "go.wav");
+  if (wav.empty()) GTEST_SKIP() << "espeak-ng is not installed";
+  auto rt = make("{input: " + wav.string() + ", rate: 8000}");
+  ASSERT_TRUE(rt->start());
+  run(*rt, 6.0);
+  EXPECT_TRUE(seen_.empty());
+  for (const auto& s : rt->status()) EXPECT_EQ(s.state, host::State::active) << s.name << ": " << s.error;
+  rt->stop();
+}
+
+TEST_F(SpeechPlugin, ABrokenGrammarFailsConfigureWithItsPosition) {
+  const fs::path bad = dir_.write("bad.gram", "#JSGF V1.0;\ngrammar bad;\npublic <a> = go <missing>;\n");
+  const fs::path wav = write_wav("silence.wav", audio::Pcm16{kRate, 1, std::vector<std::int16_t>(kRate, 0)});
+  auto rt = make("{input: " + wav.string() + "}", "{grammar: " + bad.string() + "}");
+  EXPECT_FALSE(rt->start());
+  bool named = false;
+  for (const auto& s : rt->status())
+    if (s.name == instance_) named = s.error.find("bad.gram:3:") != std::string::npos;
+  EXPECT_TRUE(named);
+}
+
+}  // namespace
+}  // namespace beckon::test
