@@ -9,7 +9,8 @@ add_executable(beckon_integration_tests
   bus_test.cpp
   replay_test.cpp
   conformance_test.cpp
-  grammar_cli_test.cpp)
+  grammar_cli_test.cpp
+  speech_eval_test.cpp)
 target_include_directories(beckon_integration_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/sdk/include)  # beckon/json.hpp only (header-only); nothing of beckon is linked
@@ -19,7 +20,7 @@ target_compile_definitions(beckon_integration_tests PRIVATE
   BECKON_EXE="$<TARGET_FILE:beckon>"
   BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The tests spawn these; build them first.
-add_dependencies(beckon_integration_tests beckon)
+add_dependencies(beckon_integration_tests beckon beckon-eval-speech)
 
 # The bundled plugin libraries: every MODULE target defined under plugins/ (found by walking the
 # directory tree, so a new plugin is covered without editing this file).
@@ -55,6 +56,10 @@ function(beckon_integration_test name timeout)
     LABELS "integration;${ARGN}"
     TIMEOUT ${timeout})
 endfunction()
+
+# `beckon eval speech` (decodes with pocketsphinx; the noise file is ten minutes long)
+beckon_integration_test(EvalSpeech.ScoresRecordingsAndNamesEveryBadFile 300 speech)
+beckon_integration_test(EvalSpeech.BadArgumentsExitTwoWithTheReason 60)
 
 # 1. validate and run of bad configs
 beckon_integration_test(Validate.BadConfigReportsEveryErrorWithPosition 30)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace beckon::speech {
 
@@ -13,6 +14,28 @@ double frame_level_db(std::span<const std::int16_t> frame) {
   for (const std::int16_t s : frame) sum += (s - mean) * (s - mean);
   const double ms = sum / static_cast<double>(frame.size()) / (32768.0 * 32768.0);
   return ms <= 1e-12 ? -120 : 10 * std::log10(ms);
+}
+
+bool window_is_voiced(std::span<const std::int16_t> window, int sample_rate) {
+  const std::size_t min_lag = static_cast<std::size_t>(sample_rate / 400);
+  const std::size_t max_lag = static_cast<std::size_t>(sample_rate / 60);
+  if (window.size() < max_lag + min_lag) return false;
+  double mean = 0;
+  for (const std::int16_t s : window) mean += s;
+  mean /= static_cast<double>(window.size());
+  std::vector<double> x(window.size());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = window[i] - mean;
+  double best = 0;
+  for (std::size_t lag = min_lag; lag <= max_lag && lag < x.size(); ++lag) {
+    double xy = 0, xx = 0, yy = 0;
+    for (std::size_t i = 0; i + lag < x.size(); ++i) {
+      xy += x[i] * x[i + lag];
+      xx += x[i] * x[i];
+      yy += x[i + lag] * x[i + lag];
+    }
+    if (xx > 0 && yy > 0) best = std::max(best, xy / std::sqrt(xx * yy));
+  }
+  return best > 0.5;
 }
 
 namespace {

@@ -62,4 +62,8 @@ class Endpointer {
 // Level of a frame in dB re full scale (mean square), -120 for digital silence.
 double frame_level_db(std::span<const std::int16_t> frame);
 
+// Whether a window (about 30 ms at 16 kHz) is voiced: its normalised autocorrelation peaks above
+// 0.5 at a pitch period of 2.5..16 ms (60..400 Hz). Vowels are; hiss, clicks and fans are not.
+bool window_is_voiced(std::span<const std::int16_t> window, int sample_rate = 16000);
+
 }  // namespace beckon::speech

@@ -29,7 +29,8 @@ namespace {
 
 constexpr const char* kUsage =
     R"(usage: beckon eval speech --grammar GRAMMAR --labels LABELS.tsv [--root DIR] [--json] [--plot PNG]
-                          [--threshold T] [--background N] [--calibration A,B] [--model DIR]
+                          [--threshold T] [--background N] [--background-distance D]
+                          [--calibration A,B] [--model DIR]
                           [--verbose] [--calibrate]
 Decodes every file in LABELS.tsv ("relative/path<TAB>expected words", paths relative to --root,
 default the labels file's folder) with speech.pocketsphinx's endpointer, grammar decoder and
@@ -41,9 +42,12 @@ matrix, the real-time factor and the latency from end of speech to intent (p50, 
   --plot PNG    write the confusion matrix as a PNG picture
   --threshold   confidence needed for a command (default 0.5, as speech.pocketsphinx)
   --background  background words competing with the grammar (default 100, 0 = none)
+  --background-distance D  phone edits a background word keeps from grammar words (default 3)
   --calibration SLOPE,OFFSET  the confidence map to use (default: speech.pocketsphinx's)
   --calibrate   also fit the confidence map (logistic regression on this set) and print it
-Exit codes: 0 done, 2 bad input (missing file, grammar error, unreadable labels).
+A listed file that cannot be read (missing, corrupt, truncated, unsupported format) is named on
+stderr, left out of the scores and listed under "unreadable".
+Exit codes: 0 done, 2 bad input (grammar error, unreadable labels, no readable file).
 )";
 
 struct Item {
@@ -119,6 +123,7 @@ int run(int argc, char** argv) {
   bool json = false, verbose = false, calibrate = false;
   double threshold = 0.5;
   int background = 100;
+  int background_distance = speech::RecognizerOptions{}.background_min_distance;
   speech::Calibration calibration;  // the plugin's defaults
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -133,6 +138,7 @@ int run(int argc, char** argv) {
     else if (a == "--model") model = value();
     else if (a == "--threshold") threshold = std::stod(value());
     else if (a == "--background") background = std::stoi(value());
+    else if (a == "--background-distance") background_distance = std::stoi(value());
     else if (a == "--calibration") {
       const std::string v = value();
       const auto comma = v.find(',');
@@ -177,10 +183,13 @@ int run(int argc, char** argv) {
   options.grammar_words = g.vocabulary();
   options.background_words = background;
   options.calibration = calibration;
+  options.background_min_distance = background_distance;
   speech::Recognizer recognizer(options);
   const auto complete = [&g](const std::string& partial) { return !partial.empty() && g.match(partial).matched; };
 
   std::vector<Outcome> outcomes;
+  std::vector<std::string> unreadable;
+  std::vector<Item> scored;
   std::vector<double> latencies;
   std::vector<std::pair<double, bool>> calibration_samples;
   double decode_s = 0, audio_s = 0;
@@ -220,13 +229,19 @@ int run(int argc, char** argv) {
         if (o.accepted) latencies.push_back(*o.latency_ms);
       }
     } catch (const beckon::audio::AudioError& e) {
-      throw std::invalid_argument(e.what());
+      // One bad recording does not end the evaluation: it is named and left out of the scores.
+      std::cerr << "beckon eval speech: " << labels_path << ": skipped " << item.path << ": " << e.what() << "\n";
+      unreadable.push_back(item.path);
+      continue;
     }
     if (verbose && !json)
       std::printf("%s\texpected '%s'\theard '%s'\tconfidence %.3f\tmargin %.2f\t%s\n", item.path.c_str(),
                   item.expected.c_str(), o.heard.c_str(), o.confidence, o.margin, o.accepted ? "accepted" : "rejected");
     outcomes.push_back(o);
+    scored.push_back(item);
   }
+  items = std::move(scored);
+  if (items.empty()) throw std::invalid_argument(labels_path + ": none of the listed files could be read");
 
   int correct = 0, false_accepts = 0, false_rejects = 0, substitutions = 0, in_grammar = 0;
   std::vector<std::string> rows, cols;
@@ -273,6 +288,9 @@ int run(int argc, char** argv) {
   report["latency_ms_p50"] = Json(p50);
   report["latency_ms_p95"] = Json(p95);
   report["audio_s"] = Json(audio_s);
+  Json skipped = Json::array();
+  for (const std::string& path : unreadable) skipped.push_back(Json(path));
+  report["unreadable"] = std::move(skipped);
   Json matrix = Json::object();
   for (const std::string& r : rows) {
     Json row = Json::object();
@@ -305,6 +323,7 @@ int run(int argc, char** argv) {
     std::cout << report.dump() << "\n";
     return 0;
   }
+  if (!unreadable.empty()) std::printf("%zu unreadable file(s) skipped (named on stderr)\n", unreadable.size());
   std::printf("n %d, in grammar %d, out of grammar %d\n", static_cast<int>(items.size()), in_grammar,
               static_cast<int>(items.size()) - in_grammar);
   std::printf("correct %d, accuracy %.1f %%\n", correct, 100.0 * correct / n);

@@ -1,6 +1,9 @@
 #include "recognizer.hpp"
 
 #include <pocketsphinx.h>
+#include <ckd_alloc.h>
+#include <fsg_model.h>
+#include <jsgf.h>
 #include <ngram_model.h>
 
 #include <algorithm>
@@ -39,6 +42,39 @@ using ConfigPtr = std::unique_ptr<cmd_ln_t, ConfigFree>;
 struct NbestFree {
   void operator()(ps_nbest_t* n) const { ps_nbest_free(n); }
 };
+
+struct JsgfFree {
+  void operator()(jsgf_t* j) const { jsgf_grammar_free(j); }
+};
+struct FsgFree {
+  void operator()(fsg_model_t* f) const { fsg_model_free(f); }
+};
+struct CkdFree {
+  void operator()(char* p) const { ckd_free(p); }
+};
+
+// Whether the dictionary knows the word (ps_lookup_word hands back a copy to free).
+bool in_dictionary(ps_decoder_t* ps, const std::string& word) {
+  return std::unique_ptr<char, CkdFree>(ps_lookup_word(ps, word.c_str())) != nullptr;
+}
+
+// ps_set_jsgf_string of pocketsphinx 5prealpha never frees the parsed grammar (a leak per
+// call), so the grammar is parsed, compiled and freed here; the search keeps its own FSG.
+bool set_jsgf(ps_decoder_t* ps, const char* name, const std::string& text) {
+  const std::unique_ptr<jsgf_t, JsgfFree> jsgf(jsgf_parse_string(text.c_str(), nullptr));
+  if (!jsgf) return false;
+  jsgf_rule_t* rule = nullptr;
+  for (jsgf_rule_iter_t* it = jsgf_rule_iter(jsgf.get()); it; it = jsgf_rule_iter_next(it))
+    if (jsgf_rule_public(jsgf_rule_iter_rule(it))) {
+      rule = jsgf_rule_iter_rule(it);
+      jsgf_rule_iter_free(it);
+      break;
+    }
+  if (!rule) return false;
+  const float lw = static_cast<float>(cmd_ln_float_r(ps_get_config(ps), "-lw"));
+  const std::unique_ptr<fsg_model_t, FsgFree> fsg(jsgf_build_fsg(jsgf.get(), rule, ps_get_logmath(ps), lw));
+  return fsg && ps_set_fsg(ps, name, fsg.get()) >= 0;
+}
 
 // Word -> every pronunciation, from a CMU-format dictionary ("word(2) PH ON ES").
 using Pronunciations = std::map<std::string, std::set<std::string>>;
@@ -87,6 +123,30 @@ const std::vector<std::string>& ranked_words(const std::filesystem::path& lm_fil
   return cache.emplace(lm_file, std::move(words)).first->second;
 }
 
+std::vector<std::string> phones_of(const std::string& pronunciation) {
+  std::vector<std::string> out;
+  std::istringstream in(pronunciation);
+  std::string p;
+  while (in >> p) out.push_back(p);
+  return out;
+}
+
+// Edit distance between two phone sequences (insertions, deletions, substitutions).
+std::size_t phone_distance(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
 bool plain_word(const std::string& w) {
   if (w.empty() || !std::islower(static_cast<unsigned char>(w[0]))) return false;
   return std::all_of(w.begin(), w.end(), [](char c) { return std::islower(static_cast<unsigned char>(c)) || c == '\''; });
@@ -99,8 +159,11 @@ ConfigPtr make_config(const RecognizerOptions& o) {
   // -remove_silence no: the endpointer already cut the utterance, and pocketsphinx's own VAD
   // keeps state across utterances, so the same audio would be scored differently each time.
   // -cmn live: audio arrives in pieces; the model's batch mean would need the whole utterance.
-  ConfigPtr config(cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", hmm.c_str(), "-dict", dict.c_str(), "-samprate",
-                               rate.c_str(), "-remove_silence", "no", "-cmn", "live", "-logfn", "/dev/null", nullptr));
+  std::vector<std::string> args = {"-hmm", hmm, "-dict", dict, "-samprate", rate, "-remove_silence", "no",
+                                   "-cmn", "live", "-logfn", "/dev/null"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  ConfigPtr config(cmd_ln_parse_r(nullptr, ps_args(), static_cast<int>(argv.size()), argv.data(), FALSE));
   if (!config) throw SpeechError("pocketsphinx rejected its configuration (model " + hmm + ")");
   return config;
 }
@@ -164,6 +227,7 @@ struct Recognizer::Impl {
   std::set<std::string> background_set;
   std::uint64_t samples_fed = 0;  // since the decoder's stream began
   int first_frame = 0;            // stream frame at which the utterance began
+
   bool in_utterance = false;
   std::vector<std::pair<std::string, std::string>> added;  // extra pronunciations
 
@@ -192,7 +256,7 @@ Recognizer::Recognizer(const RecognizerOptions& options) : impl_(std::make_uniqu
              while (s >> x) w.push_back(x);
              return w;
            }())
-        if (!ps_lookup_word(m.grammar.get(), word.c_str()))
+        if (!in_dictionary(m.grammar.get(), word))
           throw SpeechError("keyphrase word '" + word + "' is not in the pronunciation dictionary");
     }
     // One search per phrase would switch searches; pocketsphinx takes a list through a file.
@@ -213,32 +277,33 @@ Recognizer::Recognizer(const RecognizerOptions& options) : impl_(std::make_uniqu
 
   if (options.jsgf.empty()) throw SpeechError("no grammar and no keyphrases");
   for (const std::string& word : options.grammar_words)
-    if (!ps_lookup_word(m.grammar.get(), word.c_str()))
+    if (!in_dictionary(m.grammar.get(), word))
       throw SpeechError("grammar word '" + word +
                         "' is not in the pronunciation dictionary; add it with the 'pronunciations' parameter");
-  if (ps_set_jsgf_string(m.grammar.get(), "grammar", options.jsgf.c_str()) < 0 ||
-      ps_set_search(m.grammar.get(), "grammar") < 0)
-    throw SpeechError("pocketsphinx rejected the grammar");
-
-  if (options.background_words <= 0) return;
   // The background: frequent English words that the grammar does not contain and that do not
-  // sound like one of its words (homophones such as know/no would steal real commands).
+  // sound like one of its words: at least background_min_distance phone edits from each
+  // (homophones such as know/no, and near ones such as town/down, would steal real commands).
   const Pronunciations dictionary = read_dictionary(options.dictionary);
   std::set<std::string> grammar_set(options.grammar_words.begin(), options.grammar_words.end());
-  std::set<std::string> grammar_sounds;
+  std::vector<std::vector<std::string>> grammar_sounds;
   for (const std::string& word : options.grammar_words)
     if (const auto it = dictionary.find(word); it != dictionary.end())
-      grammar_sounds.insert(it->second.begin(), it->second.end());
-  for (const auto& [word, phones] : options.pronunciations) {
-    grammar_sounds.insert(phones);
-  }
-  for (const std::string& word : ranked_words(options.language_model)) {
+      for (const std::string& p : it->second) grammar_sounds.push_back(phones_of(p));
+  for (const auto& [word, phones] : options.pronunciations) grammar_sounds.push_back(phones_of(phones));
+  const auto too_close = [&](const std::string& pronunciation) {
+    const std::vector<std::string> phones = phones_of(pronunciation);
+    for (const auto& g : grammar_sounds)
+      if (phone_distance(phones, g) < static_cast<std::size_t>(std::max(1, options.background_min_distance)))
+        return true;
+    return false;
+  };
+  const std::vector<std::string> no_words;
+  for (const std::string& word : options.background_words > 0 ? ranked_words(options.language_model) : no_words) {
     if (static_cast<int>(m.background_words.size()) >= options.background_words) break;
     if (!plain_word(word) || grammar_set.count(word)) continue;
     const auto it = dictionary.find(word);
     if (it == dictionary.end()) continue;
-    if (std::any_of(it->second.begin(), it->second.end(), [&](const std::string& p) { return grammar_sounds.count(p); }))
-      continue;
+    if (std::any_of(it->second.begin(), it->second.end(), too_close)) continue;
     m.background_words.push_back(word);
   }
   // One search over both: the grammar's sentences and any one background word compete in the
@@ -251,9 +316,17 @@ Recognizer::Recognizer(const RecognizerOptions& options) : impl_(std::make_uniqu
   jsgf.replace(at, root.size(), "<beckon_root>");
   jsgf += "public <beckon_with_background> = <beckon_root> | <beckon_background>;\n<beckon_background> = (";
   for (std::size_t i = 0; i < m.background_words.size(); ++i) jsgf += (i ? " | " : "") + m.background_words[i];
+  // The model's own noise and unintelligible-speech fillers, as words: a hiss or a cough has a
+  // better place to go than the command that shares its fricative ("stop").
+  for (const auto& [word, phone] : {std::pair{"beckon_noise", "+NSN+"}, std::pair{"beckon_babble", "+SPN+"}}) {
+    if (ps_add_word(m.grammar.get(), word, phone, TRUE) < 0)
+      throw SpeechError(std::string("the acoustic model has no ") + phone + " filler");
+    jsgf += (jsgf.back() == '(' ? "" : " | ") + std::string(word);
+    m.background_set.insert(word);
+  }
   jsgf += ");\n";
   m.background_set.insert(m.background_words.begin(), m.background_words.end());
-  if (ps_set_jsgf_string(m.grammar.get(), "grammar_with_background", jsgf.c_str()) < 0 ||
+  if (!set_jsgf(m.grammar.get(), "grammar_with_background", jsgf) ||
       ps_set_search(m.grammar.get(), "grammar_with_background") < 0)
     throw SpeechError("pocketsphinx rejected the grammar with its background words");
 }
@@ -328,7 +401,9 @@ Recognition Recognizer::end() {
   if (!m.options.keyphrases.empty()) {
     // Keyword mode: pocketsphinx's per-phrase threshold already decided; the report is the
     // detection's own posterior where pocketsphinx has one.
+    // Several detections come space-separated (with a trailing space).
     r.text = best.text;
+    while (!r.text.empty() && r.text.back() == ' ') r.text.pop_back();
     double top = 0;
     for (const RecognizedWord& w : r.words) top = std::max(top, w.confidence);
     r.confidence = top > 0 ? top : 1.0;

@@ -39,6 +39,7 @@ struct RecognizerOptions {
   std::vector<std::string> keyphrases;    // keyword mode when not empty (no grammar then)
   double keyword_threshold = 1e-20;       // pocketsphinx's per-phrase detection threshold
   int background_words = 100;             // most frequent LM words competing with the grammar; 0 = none
+  int background_min_distance = 3;       // phone edits a background word keeps from every grammar word
   Calibration calibration;
   int nbest = 5;
   std::vector<std::pair<std::string, std::string>> pronunciations;  // extra word -> "PH ON ES"

@@ -60,6 +60,9 @@ class SpeechPocketsphinx : public beckon::Plugin {
          Param::path("model", "", "folder with en-us/ and cmudict-en-us.dict; empty = Debian's pocketsphinx-en-us"),
          Param::integer("background_words", 100, "frequent English words competing with the grammar; 0 = none")
              .range(0, 20000),
+         Param::integer("background_min_distance", speech::RecognizerOptions{}.background_min_distance,
+                        "background words must differ from every grammar word by this many phones")
+             .range(1, 10),
          Param::real("calibration_slope", speech::Calibration{}.slope, "confidence = 1/(1+exp(-(slope*margin+offset)))"),
          Param::real("calibration_offset", speech::Calibration{}.offset, "see calibration_slope and README"),
          Param::string("endpointing", "auto", "auto: find speech in the stream; push_to_talk: an utterance "
@@ -94,6 +97,7 @@ class SpeechPocketsphinx : public beckon::Plugin {
     options.dictionary = model_dir / "cmudict-en-us.dict";
     options.language_model = model_dir / "en-us.lm.bin";
     options.background_words = static_cast<int>(param<std::int64_t>("background_words"));
+    options.background_min_distance = static_cast<int>(param<std::int64_t>("background_min_distance"));
     options.calibration = {param<double>("calibration_slope"), param<double>("calibration_offset")};
     options.nbest = static_cast<int>(param<std::int64_t>("nbest"));
     for (const std::string& entry : param<std::vector<std::string>>("pronunciations")) {

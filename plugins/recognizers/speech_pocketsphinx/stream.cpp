@@ -21,12 +21,25 @@ void StreamRecognizer::reset() {
   endpointer_.reset();
   pending_.clear();
   preroll_.clear();
+  voiced_frames_ = 0;
+}
+
+void StreamRecognizer::note_voicing(std::span<const std::int16_t> frame) {
+  const std::size_t window = static_cast<std::size_t>(options_.endpointer.sample_rate) * 30 / 1000;
+  history_.insert(history_.end(), frame.begin(), frame.end());
+  if (history_.size() > window) history_.erase(history_.begin(), history_.end() - static_cast<std::ptrdiff_t>(window));
+  if (recognizer_.active() && history_.size() == window && window_is_voiced(history_, options_.endpointer.sample_rate))
+    ++voiced_frames_;
 }
 
 StreamResult StreamRecognizer::finish(bool early) {
   const auto started = std::chrono::steady_clock::now();
   StreamResult r;
   r.recognition = recognizer_.end();
+  r.voiced_ms = voiced_frames_ * options_.endpointer.frame_ms;
+  voiced_frames_ = 0;
+  // Hiss, a knock or a fan burst has no vowel: whatever the decoder made of it, nothing was said.
+  if (r.voiced_ms < options_.min_voiced_ms) r.recognition = Recognition{};
   r.finish_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   r.early = early;
   r.decided_sample = position_;
@@ -43,6 +56,7 @@ StreamResult StreamRecognizer::finish(bool early) {
 void StreamRecognizer::feed_frame(std::span<const std::int16_t> frame, std::vector<StreamResult>& out) {
   const EndpointEvent event = endpointer_.feed_frame(frame);
   position_ += frame.size();
+  note_voicing(frame);
   switch (event) {
     case EndpointEvent::speech_started: {
       recognizer_.begin();
@@ -75,6 +89,7 @@ void StreamRecognizer::feed_frame(std::span<const std::int16_t> frame, std::vect
       return;
     case EndpointEvent::discarded:
       recognizer_.abort();
+      voiced_frames_ = 0;
       return;
   }
   if (recognizer_.active()) {
@@ -94,6 +109,8 @@ std::vector<StreamResult> StreamRecognizer::feed(std::span<const std::int16_t> m
     }
     recognizer_.feed(mono);
     position_ += mono.size();
+    const std::size_t n = endpointer_.frame_samples();
+    for (std::size_t i = 0; i + n <= mono.size(); i += n) note_voicing(mono.subspan(i, n));
     return out;
   }
   const std::size_t n = endpointer_.frame_samples();

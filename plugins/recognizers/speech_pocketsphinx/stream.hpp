@@ -20,6 +20,7 @@ struct StreamOptions {
   EndpointerOptions endpointer;
   double preroll_ms = 250;    // audio before the detected start, fed too (onsets are quiet)
   bool push_to_talk = false;  // no endpointing: an utterance is everything until end_utterance()
+  double min_voiced_ms = 30;  // less voicing than this (no vowel) is not speech: nothing is heard
 };
 
 struct StreamResult {
@@ -29,6 +30,7 @@ struct StreamResult {
   std::uint64_t decided_sample = 0;       // where the end was decided (>= speech_end_sample)
   double finish_ms = 0;                   // wall time spent finishing (decoder end + scoring)
   bool early = false;                     // ended at a short pause because the sentence was complete
+  double voiced_ms = 0;                   // voiced audio in the utterance (vowels)
 };
 
 class StreamRecognizer {
@@ -60,6 +62,9 @@ class StreamRecognizer {
   std::size_t preroll_samples_;
   std::uint64_t position_ = 0;
   std::uint64_t ptt_start_ = 0;
+  std::vector<std::int16_t> history_;  // the last 30 ms, for the voicing check
+  int voiced_frames_ = 0;              // in the utterance in progress
+  void note_voicing(std::span<const std::int16_t> frame);
 };
 
 }  // namespace beckon::speech

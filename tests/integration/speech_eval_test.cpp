@@ -1,0 +1,128 @@
+// `beckon eval speech` as users run it: espeak-ng recordings with a labels file, plus the bad
+// input a corpus can hold (corrupt, truncated, unsupported, missing, wrong rate, silence, ten
+// minutes of noise): one JSON object, the PNG, each bad file named, no command from noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+
+#include "support/beckon_env.hpp"
+
+namespace beckon::itest {
+namespace {
+
+// A PCM16 mono WAV: header fields from the arguments, so a test can also write a wrong one.
+std::string wav_bytes(const std::vector<std::int16_t>& samples, std::uint32_t rate, std::uint16_t format = 1) {
+  std::string b = "RIFF";
+  auto put32 = [&](std::uint32_t v) { for (int i = 0; i < 4; ++i) b += static_cast<char>((v >> (8 * i)) & 0xff); };
+  auto put16 = [&](std::uint16_t v) { for (int i = 0; i < 2; ++i) b += static_cast<char>((v >> (8 * i)) & 0xff); };
+  put32(static_cast<std::uint32_t>(36 + samples.size() * 2));
+  b += "WAVEfmt ";
+  put32(16);
+  put16(format);
+  put16(1);
+  put32(rate);
+  put32(rate * 2);
+  put16(2);
+  put16(16);
+  b += "data";
+  put32(static_cast<std::uint32_t>(samples.size() * 2));
+  for (const std::int16_t s : samples) put16(static_cast<std::uint16_t>(s));
+  return b;
+}
+
+bool have_espeak() { return std::system("espeak-ng --version > /dev/null 2>&1") == 0; }
+bool have_model() { return fs::is_directory("/usr/share/pocketsphinx/model/en-us/en-us"); }
+
+TEST(EvalSpeech, ScoresRecordingsAndNamesEveryBadFile) {
+  if (!have_espeak() || !have_model()) GTEST_SKIP() << "espeak-ng or pocketsphinx-en-us is not installed";
+  TempDir dir;
+  const fs::path rec = dir / "rec";
+  fs::create_directories(rec);
+  // Commands in espeak's own 22 050 Hz (the evaluator resamples).
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"back.wav", "go back two meters"}, {"stop.wav", "stop"}, {"stop8k.wav", "stop"}}) {
+    const std::string cmd = "espeak-ng -v en-us -s 175 -w '" + (rec / name).string() + "' \"" + text + "\"";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+  }
+  {
+    // A wrong-rate recording (8 kHz): resampling is the evaluator's job. Nearest-neighbour
+    // decimation of espeak's 22 050 Hz is enough to make one.
+    std::ifstream in(rec / "stop8k.wav", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<std::int16_t> samples;
+    for (std::size_t i = 44; i + 1 < bytes.size(); i += 2)
+      samples.push_back(static_cast<std::int16_t>(static_cast<unsigned char>(bytes[i]) |
+                                                  (static_cast<unsigned char>(bytes[i + 1]) << 8)));
+    std::vector<std::int16_t> slow;
+    for (double t = 0; t < static_cast<double>(samples.size()); t += 22050.0 / 8000.0)
+      slow.push_back(samples[static_cast<std::size_t>(t)]);
+    std::ofstream(rec / "stop8k.wav", std::ios::binary) << wav_bytes(slow, 8000);
+  }
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss(0, 0.05 * 32767);
+  std::vector<std::int16_t> noise(16000 * 600);  // ten minutes of loud steady noise
+  for (auto& s : noise) s = static_cast<std::int16_t>(std::clamp(gauss(rng), -32767.0, 32767.0));
+  std::ofstream(rec / "noise.wav", std::ios::binary) << wav_bytes(noise, 16000);
+  std::ofstream(rec / "silence.wav", std::ios::binary) << wav_bytes(std::vector<std::int16_t>(16000 * 3, 0), 16000);
+  std::ofstream(rec / "corrupt.wav", std::ios::binary) << "RIFF\x10\x00\x00\x00WAVEnot a format chunk at all";
+  const std::string whole = wav_bytes(std::vector<std::int16_t>(16000, 100), 16000);
+  std::ofstream(rec / "truncated.wav", std::ios::binary) << whole.substr(0, 30);
+  std::ofstream(rec / "adpcm.wav", std::ios::binary) << wav_bytes(std::vector<std::int16_t>(16000, 0), 16000, 2);
+  const fs::path labels = dir.write("rec/labels.tsv",
+                                    "back.wav\tgo back two meters\n"
+                                    "stop.wav\tstop\n"
+                                    "stop8k.wav\tstop\n"
+                                    "noise.wav\t\n"
+                                    "silence.wav\t\n"
+                                    "corrupt.wav\tstop\n"
+                                    "truncated.wav\tstop\n"
+                                    "adpcm.wav\tstop\n"
+                                    "missing.wav\tstop\n");
+  const fs::path png = dir / "confusion.png";
+  const RunResult r = beckon({"eval", "speech", "--grammar", (kSourceDir / "sdk/grammar/grammars/movement.gram").string(),
+                              "--labels", labels.string(), "--json", "--plot", png.string()},
+                             dir, 240);
+  ASSERT_EQ(r.exit.code, 0) << r.description << "\n" << r.err;
+  const std::vector<std::string> out = lines(r.out);
+  ASSERT_EQ(out.size(), 1u) << r.out;  // exactly one JSON object
+  const Json j = Json::parse(out[0]);
+  for (const char* key : {"n", "correct", "accuracy", "false_accepts", "false_rejects", "rtf", "latency_ms_p50",
+                          "latency_ms_p95"})
+    EXPECT_NE(j.find(key), nullptr) << key;
+  EXPECT_EQ(j.at("n").as_int(), 5);
+  EXPECT_EQ(j.at("unreadable").as_array().size(), 4u);
+  for (const char* bad : {"corrupt.wav", "truncated.wav", "adpcm.wav", "missing.wav"})
+    EXPECT_NE(r.err.find(bad), std::string::npos) << bad << " not named in:\n" << r.err;
+  EXPECT_EQ(j.at("false_accepts").as_int(), 0) << out[0];  // noise and silence gave no command
+  EXPECT_GE(j.at("correct").as_int(), 4) << out[0];          // both rejections and most commands
+  EXPECT_GE(j.at("accuracy").as_double(), 0.0);
+  EXPECT_LE(j.at("accuracy").as_double(), 1.0);
+  EXPECT_LT(j.at("rtf").as_double(), 1.0);
+  std::ifstream picture(png, std::ios::binary);
+  std::string magic(8, '\0');
+  picture.read(magic.data(), 8);
+  EXPECT_EQ(magic, "\x89PNG\r\n\x1a\n");
+}
+
+TEST(EvalSpeech, BadArgumentsExitTwoWithTheReason) {
+  TempDir dir;
+  const fs::path grammar = kSourceDir / "sdk/grammar/grammars/movement.gram";
+  const RunResult no_labels = beckon({"eval", "speech", "--grammar", grammar.string(), "--labels",
+                                      (dir / "nope.tsv").string()}, dir);
+  EXPECT_EQ(no_labels.exit.code, 2);
+  EXPECT_NE(no_labels.err.find("nope.tsv"), std::string::npos) << no_labels.err;
+  const fs::path bad = dir.write("bad.gram", "#JSGF V1.0;\ngrammar bad;\npublic <a> = go (left;\n");
+  const fs::path labels = dir.write("l.tsv", "x.wav\tgo\n");
+  const RunResult bad_grammar = beckon({"eval", "speech", "--grammar", bad.string(), "--labels", labels.string()}, dir);
+  EXPECT_EQ(bad_grammar.exit.code, 2);
+  EXPECT_NE(bad_grammar.err.find("bad.gram:3:"), std::string::npos) << bad_grammar.err;
+  const RunResult unknown = beckon({"eval", "gestures"}, dir);
+  EXPECT_EQ(unknown.exit.code, 2);
+  EXPECT_NE(unknown.err.find("gestures"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace beckon::itest
