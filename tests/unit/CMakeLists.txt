@@ -50,6 +50,6 @@ add_dependencies(unit_audio_alsa audio_alsa)
 # speech.pocketsphinx: its endpointer/recogniser library directly, and the plugin on the bus.
 beckon_unit_test(unit_speech 167 test_speech.cpp)
 target_link_libraries(unit_speech PRIVATE beckon_speech beckon_grammar beckon_audio)
-add_dependencies(unit_speech audio_file speech_pocketsphinx)
+add_dependencies(unit_speech audio_file speech_pocketsphinx audio_direction intent_grammar)
 target_compile_definitions(unit_speech PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 set_tests_properties(unit_speech PROPERTIES TIMEOUT 300 LABELS speech)

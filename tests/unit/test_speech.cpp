@@ -244,6 +244,54 @@ TEST_F(SpeechDecoding, NoiseAndSilenceGiveNoCommand) {
         << "noise became '" << r.recognition.text << "'";
 }
 
+TEST_F(SpeechDecoding, PushToTalkDecodesEverythingUntilTheRelease) {
+  const auto audio = espeak(dir_, "go back two meters", "en-us", 175);
+  if (!audio) GTEST_SKIP() << "espeak-ng is not installed";
+  speech::StreamOptions ptt;
+  ptt.push_to_talk = true;
+  speech::StreamRecognizer stream(*recognizer_, ptt);
+  std::vector<std::int16_t> held(kRate / 4, 0);  // button pressed a little before speaking
+  append(held, *audio);
+  append(held, std::vector<std::int16_t>(kRate / 4, 0));
+  for (std::size_t i = 0; i < held.size(); i += 320)
+    EXPECT_TRUE(stream.feed(std::span<const std::int16_t>(held).subspan(i, std::min<std::size_t>(320, held.size() - i)))
+                    .empty()) << "push-to-talk must not end by itself";
+  const auto r = stream.end_utterance();  // the release
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(meaning(r->recognition.text), meaning("go back two meters")) << r->recognition.text;
+  EXPECT_EQ(r->speech_end_sample - r->speech_start_sample, held.size());
+  EXPECT_FALSE(stream.end_utterance().has_value());  // released twice: nothing more
+}
+
+TEST_F(SpeechDecoding, NbestAlternativesAreOtherGrammarSentences) {
+  const auto audio = espeak(dir_, "go back two meters", "en-us", 175);
+  if (!audio) GTEST_SKIP() << "espeak-ng is not installed";
+  const auto results = decode(*recognizer_, movement(), *audio);
+  ASSERT_EQ(results.size(), 1u);
+  const speech::Recognition& r = results[0].recognition;
+  ASSERT_FALSE(r.alternatives.empty());
+  EXPECT_LE(r.alternatives.size(), 4u);  // nbest 5 = the best and four more
+  for (const std::string& alt : r.alternatives) {
+    EXPECT_NE(alt, r.text);
+    EXPECT_TRUE(movement().match(alt).matched) << alt;
+  }
+}
+
+TEST(SpeechKeywords, AKeyphraseIsSpottedInsideASentence) {
+  if (!model_installed()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  TempDir dir;
+  const auto audio = espeak(dir, "robot please stop now", "en-us", 160);
+  if (!audio) GTEST_SKIP() << "espeak-ng is not installed";
+  speech::RecognizerOptions o = options_for(movement());
+  o.jsgf.clear();
+  o.keyphrases = {"stop", "go back"};
+  speech::Recognizer r(o);
+  std::string heard;
+  for (const auto& res : decode(r, movement(), *audio)) heard += res.recognition.text + "|";
+  EXPECT_NE(heard.find("stop"), std::string::npos) << heard;
+  EXPECT_EQ(heard.find("go back"), std::string::npos) << heard;
+}
+
 TEST_F(SpeechDecoding, ConfidenceFollowsTheCalibration) {
   const speech::Calibration c{0.2, -1.0};
   EXPECT_NEAR(c(5.0), 0.5, 1e-12);
@@ -437,6 +485,122 @@ TEST_F(SpeechPlugin, ABrokenGrammarFailsConfigureWithItsPosition) {
   for (const auto& s : rt->status())
     if (s.name == instance_) named = s.error.find("bad.gram:3:") != std::string::npos;
   EXPECT_TRUE(named);
+}
+
+// Far-field speech at `azimuth` (rad, left positive) on the Kinect v1 array along y: channel i
+// is the speech delayed by -y_i sin(azimuth) / c, by a Kaiser-windowed sinc (fractional delays).
+std::vector<std::int16_t> kinect_four_channels(const std::vector<std::int16_t>& mono, double azimuth) {
+  const double y[4] = {-0.113, 0.036, 0.076, 0.113};
+  constexpr int half = 32;
+  const auto bessel0 = [](double x) {
+    double sum = 1, term = 1;
+    for (int k = 1; k < 30; ++k) {
+      term *= (x / (2 * k)) * (x / (2 * k));
+      sum += term;
+    }
+    return sum;
+  };
+  std::vector<std::int16_t> out(mono.size() * 4, 0);
+  for (int c = 0; c < 4; ++c) {
+    const double delay = -y[c] * std::sin(azimuth) / 343.0 * kRate;  // samples
+    for (std::size_t n = 0; n < mono.size(); ++n) {
+      double acc = 0;
+      for (int k = -half; k <= half; ++k) {
+        const long src = static_cast<long>(n) - k;
+        if (src < 0 || src >= static_cast<long>(mono.size())) continue;
+        const double t = k - delay;
+        const double sinc = std::abs(t) < 1e-9 ? 1.0 : std::sin(M_PI * t) / (M_PI * t);
+        const double r = t / (half + 1);
+        const double window = std::abs(r) >= 1 ? 0 : bessel0(8.0 * std::sqrt(1 - r * r)) / bessel0(8.0);
+        acc += mono[static_cast<std::size_t>(src)] * sinc * window;
+      }
+      out[n * 4 + static_cast<std::size_t>(c)] = static_cast<std::int16_t>(std::clamp(acc, -32767.0, 32767.0));
+    }
+  }
+  return out;
+}
+
+TEST_F(SpeechPlugin, TheSpeakersDirectionIsAttachedToTheUtterance) {
+  registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / "libbeckon_audio_direction.so");
+  const auto audio = espeak(dir_, "go back two meters", "en-us", 175);
+  if (!audio) GTEST_SKIP() << "espeak-ng is not installed";
+  std::vector<std::int16_t> padded(kRate / 2, 0);
+  append(padded, *audio);
+  append(padded, std::vector<std::int16_t>(kRate, 0));
+  const fs::path wav = write_wav("array.wav", audio::Pcm16{kRate, 4, kinect_four_channels(padded, 30 * M_PI / 180)});
+  const std::string direction_topic = unique_topic("sound_direction");
+  const std::string yaml =
+      "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) + "\nclock: replay\nlinger: 0\nqos:\n  " +
+      audio_topic_ + ": {reliability: reliable, depth: 1000}\n  " + direction_topic +
+      ": {reliability: reliable, depth: 1000}\ninstances:\n"
+      "  - name: mic\n    plugin: audio.file\n    params: {input: " + wav.string() + ", mono: false}\n"
+      "    remap: {audio: " + audio_topic_ + "}\n"
+      "  - name: where\n    plugin: audio.direction\n    remap: {audio: " + audio_topic_ + ", direction: " +
+      direction_topic + "}\n"
+      "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n    params: {channel: 0}\n"
+      "    remap: {audio: " + audio_topic_ + ", direction: " + direction_topic + ", utterance: " + utterance_topic_ +
+      ", speaking: " + speaking_topic_ + "}\n";
+  host::Runtime::Options o;
+  o.log_level = BECKON_LOG_ERROR;
+  o.publish_health = false;
+  auto rt = std::make_unique<host::Runtime>(host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
+  const host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+  TestReader<beckon_msg_Utterance> utterances(rt->participant(), utterance_topic_, q.get());
+  ASSERT_TRUE(rt->start());
+  rt->spin(6.0);
+  std::vector<std::pair<bool, double>> seen;
+  for (int i = 0; i < 20; ++i) {
+    rt->spin(0.001);
+    utterances.take([&](const beckon_msg_Utterance& u) { seen.emplace_back(u.has_direction, u.direction); });
+  }
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_TRUE(seen[0].first);
+  EXPECT_NEAR(seen[0].second * 180 / M_PI, 30.0, 5.0);
+  rt->stop();
+}
+
+TEST_F(SpeechPlugin, SpokenSentencesBecomeIntentsOrAnAgainPlease) {
+  registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / "libbeckon_intent_grammar.so");
+  const fs::path command = wav_of("go back two meters", "command.wav");
+  if (command.empty()) GTEST_SKIP() << "espeak-ng is not installed";
+  const fs::path chatter = wav_of("what a lovely day", "chatter.wav");
+  const std::string intent_topic = unique_topic("intent"), say_topic = unique_topic("say");
+  const std::string yaml =
+      "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) + "\nclock: replay\nlinger: 0\nqos:\n  " +
+      audio_topic_ + ": {reliability: reliable, depth: 1000}\ninstances:\n"
+      "  - name: mic\n    plugin: audio.file\n    params: {files: [" + command.string() + ", " + chatter.string() +
+      "], gap: 0.5}\n    remap: {audio: " + audio_topic_ + "}\n"
+      "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n"
+      "    remap: {audio: " + audio_topic_ + ", utterance: " + utterance_topic_ + ", speaking: " + speaking_topic_ + "}\n"
+      "  - name: understand\n    plugin: intent.grammar\n"
+      "    remap: {utterance: " + utterance_topic_ + ", intent: " + intent_topic + ", say: " + say_topic + "}\n";
+  host::Runtime::Options o;
+  o.log_level = BECKON_LOG_ERROR;
+  o.publish_health = false;
+  auto rt = std::make_unique<host::Runtime>(host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
+  const host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+  TestReader<beckon_msg_Intent> intents(rt->participant(), intent_topic, q.get());
+  TestReader<std_msgs_msg_dds__String_> says(rt->participant(), say_topic, q.get());
+  ASSERT_TRUE(rt->start());
+  rt->spin(10.0);
+  std::vector<std::string> actions, said;
+  std::map<std::string, std::string> slots;
+  for (int i = 0; i < 20; ++i) {
+    rt->spin(0.001);
+    intents.take([&](const beckon_msg_Intent& in) {
+      actions.emplace_back(str(in.action));
+      for (const auto& [k, v] : slots_of(in.slots)) slots[k] = v;
+      EXPECT_EQ(strings_of(in.modalities), std::vector<std::string>{"speech"});
+    });
+    says.take([&](const std_msgs_msg_dds__String_& m) { said.emplace_back(str(m.data_)); });
+  }
+  EXPECT_EQ(actions, std::vector<std::string>{"move"});  // the chatter commands nothing
+  EXPECT_EQ(slots["direction"], "backward");
+  EXPECT_EQ(slots["distance"], "2");
+  EXPECT_EQ(said, std::vector<std::string>{"Again, please."});
+  rt->stop();
 }
 
 }  // namespace
