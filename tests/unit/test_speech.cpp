@@ -350,23 +350,34 @@ class SpeechPlugin : public ::testing::Test {
       registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / lib);
   }
 
-  std::unique_ptr<host::Runtime> make(const std::string& file_params, const std::string& speech_params = "{}") {
-    const std::string yaml = "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) +
-                             "\nclock: replay\nlinger: 0\nqos:\n  " + audio_topic_ +
-                             ": {reliability: reliable, depth: 1000}\ninstances:\n  - name: mic\n    plugin: audio.file\n"
-                             "    params: " + file_params + "\n    remap: {audio: " + audio_topic_ + "}\n" +
-                             "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n    params: " +
-                             speech_params + "\n    remap: {audio: " + audio_topic_ + ", utterance: " +
-                             utterance_topic_ + ", speaking: " + speaking_topic_ + "}\n";
+  // A replay deployment of `instances` (YAML list items), the audio topic (and `extra_topics`)
+  // reliable and deep so not one chunk is lost.
+  std::unique_ptr<host::Runtime> runtime(const std::string& instances, const std::vector<std::string>& extra_topics = {}) {
+    std::string yaml = "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) +
+                       "\nclock: replay\nlinger: 0\nqos:\n";
+    for (const std::string& topic : extra_topics) yaml += "  " + topic + ": {reliability: reliable, depth: 1000}\n";
+    yaml += "  " + audio_topic_ + ": {reliability: reliable, depth: 1000}\ninstances:\n" + instances;
     host::Runtime::Options o;
     o.log_level = BECKON_LOG_ERROR;
     o.publish_health = false;
-    auto rt = std::make_unique<host::Runtime>(host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
-    const host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
-    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-    utterances_ = std::make_unique<TestReader<beckon_msg_Utterance>>(rt->participant(), utterance_topic_, q.get());
+    return std::make_unique<host::Runtime>(host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
+  }
+
+  // audio.file -> speech.pocketsphinx, with a reader of the utterances.
+  std::unique_ptr<host::Runtime> make(const std::string& file_params, const std::string& speech_params = "{}") {
+    auto rt = runtime("  - name: mic\n    plugin: audio.file\n    params: " + file_params + "\n    remap: {audio: " +
+                      audio_topic_ + "}\n" + "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n    params: " +
+                      speech_params + "\n    remap: {audio: " + audio_topic_ + ", utterance: " + utterance_topic_ +
+                      ", speaking: " + speaking_topic_ + "}\n");
+    utterances_ = std::make_unique<TestReader<beckon_msg_Utterance>>(rt->participant(), utterance_topic_, command_qos().get());
     EXPECT_TRUE(utterances_->ok());
     return rt;
+  }
+
+  static host::QosPtr command_qos() {
+    host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+    return q;
   }
 
   void run(host::Runtime& rt, double seconds) {
@@ -529,24 +540,15 @@ TEST_F(SpeechPlugin, TheSpeakersDirectionIsAttachedToTheUtterance) {
   append(padded, std::vector<std::int16_t>(kRate, 0));
   const fs::path wav = write_wav("array.wav", audio::Pcm16{kRate, 4, kinect_four_channels(padded, 30 * M_PI / 180)});
   const std::string direction_topic = unique_topic("sound_direction");
-  const std::string yaml =
-      "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) + "\nclock: replay\nlinger: 0\nqos:\n  " +
-      audio_topic_ + ": {reliability: reliable, depth: 1000}\n  " + direction_topic +
-      ": {reliability: reliable, depth: 1000}\ninstances:\n"
-      "  - name: mic\n    plugin: audio.file\n    params: {input: " + wav.string() + ", mono: false}\n"
-      "    remap: {audio: " + audio_topic_ + "}\n"
-      "  - name: where\n    plugin: audio.direction\n    remap: {audio: " + audio_topic_ + ", direction: " +
-      direction_topic + "}\n"
-      "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n    params: {channel: 0}\n"
-      "    remap: {audio: " + audio_topic_ + ", direction: " + direction_topic + ", utterance: " + utterance_topic_ +
-      ", speaking: " + speaking_topic_ + "}\n";
-  host::Runtime::Options o;
-  o.log_level = BECKON_LOG_ERROR;
-  o.publish_health = false;
-  auto rt = std::make_unique<host::Runtime>(host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
-  const host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
-  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-  TestReader<beckon_msg_Utterance> utterances(rt->participant(), utterance_topic_, q.get());
+  auto rt = runtime("  - name: mic\n    plugin: audio.file\n    params: {input: " + wav.string() + ", mono: false}\n"
+                    "    remap: {audio: " + audio_topic_ + "}\n"
+                    "  - name: where\n    plugin: audio.direction\n    remap: {audio: " + audio_topic_ +
+                        ", direction: " + direction_topic + "}\n"
+                    "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n    params: {channel: 0}\n"
+                    "    remap: {audio: " + audio_topic_ + ", direction: " + direction_topic + ", utterance: " +
+                        utterance_topic_ + ", speaking: " + speaking_topic_ + "}\n",
+                    {direction_topic});
+  TestReader<beckon_msg_Utterance> utterances(rt->participant(), utterance_topic_, command_qos().get());
   ASSERT_TRUE(rt->start());
   rt->spin(6.0);
   std::vector<std::pair<bool, double>> seen;
@@ -566,23 +568,16 @@ TEST_F(SpeechPlugin, SpokenSentencesBecomeIntentsOrAnAgainPlease) {
   if (command.empty()) GTEST_SKIP() << "espeak-ng is not installed";
   const fs::path chatter = wav_of("what a lovely day", "chatter.wav");
   const std::string intent_topic = unique_topic("intent"), say_topic = unique_topic("say");
-  const std::string yaml =
-      "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) + "\nclock: replay\nlinger: 0\nqos:\n  " +
-      audio_topic_ + ": {reliability: reliable, depth: 1000}\ninstances:\n"
-      "  - name: mic\n    plugin: audio.file\n    params: {files: [" + command.string() + ", " + chatter.string() +
-      "], gap: 0.5}\n    remap: {audio: " + audio_topic_ + "}\n"
-      "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n"
-      "    remap: {audio: " + audio_topic_ + ", utterance: " + utterance_topic_ + ", speaking: " + speaking_topic_ + "}\n"
-      "  - name: understand\n    plugin: intent.grammar\n"
-      "    remap: {utterance: " + utterance_topic_ + ", intent: " + intent_topic + ", say: " + say_topic + "}\n";
-  host::Runtime::Options o;
-  o.log_level = BECKON_LOG_ERROR;
-  o.publish_health = false;
-  auto rt = std::make_unique<host::Runtime>(host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
-  const host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
-  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-  TestReader<beckon_msg_Intent> intents(rt->participant(), intent_topic, q.get());
-  TestReader<std_msgs_msg_dds__String_> says(rt->participant(), say_topic, q.get());
+  auto rt = runtime("  - name: mic\n    plugin: audio.file\n    params: {files: [" + command.string() + ", " +
+                    chatter.string() + "], gap: 0.5}\n    remap: {audio: " + audio_topic_ + "}\n"
+                    "  - name: " + instance_ + "\n    plugin: speech.pocketsphinx\n"
+                    "    remap: {audio: " + audio_topic_ + ", utterance: " + utterance_topic_ + ", speaking: " +
+                        speaking_topic_ + "}\n"
+                    "  - name: understand\n    plugin: intent.grammar\n"
+                    "    remap: {utterance: " + utterance_topic_ + ", intent: " + intent_topic + ", say: " + say_topic +
+                        "}\n");
+  TestReader<beckon_msg_Intent> intents(rt->participant(), intent_topic, command_qos().get());
+  TestReader<std_msgs_msg_dds__String_> says(rt->participant(), say_topic, command_qos().get());
   ASSERT_TRUE(rt->start());
   rt->spin(10.0);
   std::vector<std::string> actions, said;
