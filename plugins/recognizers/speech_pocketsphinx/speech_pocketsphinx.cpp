@@ -169,6 +169,8 @@ class SpeechPocketsphinx : public beckon::Plugin {
   }
 
   void on_direction(const beckon_msg_SoundDirection& d) {
+    // Sensor topics are not checked for NaN by the host; one would poison every later mean.
+    if (!std::isfinite(d.azimuth) || !std::isfinite(d.confidence)) return;
     directions_.push_back({beckon::stamp_ns(d.header), d.azimuth, std::max(d.confidence, 1e-3)});
     while (directions_.size() > 2000) directions_.pop_front();  // about a minute at 31 windows/s
   }
