@@ -60,6 +60,7 @@ endfunction()
 # `beckon eval speech` (decodes with pocketsphinx; the noise file is ten minutes long)
 beckon_integration_test(EvalSpeech.ScoresRecordingsAndNamesEveryBadFile 300 speech)
 beckon_integration_test(EvalSpeech.BadArgumentsExitTwoWithTheReason 60)
+beckon_integration_test(SpeechDeployment.ASpokenCommandDrivesTheRobot 150 speech)
 
 # 1. validate and run of bad configs
 beckon_integration_test(Validate.BadConfigReportsEveryErrorWithPosition 30)

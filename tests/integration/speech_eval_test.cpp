@@ -126,3 +126,27 @@ TEST(EvalSpeech, BadArgumentsExitTwoWithTheReason) {
 
 }  // namespace
 }  // namespace beckon::itest
+
+namespace beckon::itest {
+namespace {
+
+// configs/speech-files.yaml as a user runs it, on a spoken command made with espeak-ng: the
+// words reach the simulated robot, which drives exactly that far.
+TEST(SpeechDeployment, ASpokenCommandDrivesTheRobot) {
+  if (!have_espeak() || !have_model()) GTEST_SKIP() << "espeak-ng or pocketsphinx-en-us is not installed";
+  TempDir dir;
+  const fs::path wav = dir / "command.wav";
+  ASSERT_EQ(std::system(("espeak-ng -v en-us -s 175 -w '" + wav.string() + "' \"go forward two meters\"").c_str()), 0);
+  SpawnOptions options;
+  options.env = {"SPEECH_INPUT=" + wav.string()};
+  const RunResult r = beckon({"run", (kSourceDir / "configs/speech-files.yaml").string(), "--clock", "replay"}, dir,
+                             120, options);
+  EXPECT_EQ(r.exit.code, 0) << r.description;
+  const std::string log = r.out + r.err;
+  EXPECT_NE(log.find("heard 'go forward two met"), std::string::npos) << log;  // meters or metres
+  EXPECT_NE(log.find("intent forward distance=2"), std::string::npos) << log;
+  EXPECT_NE(log.find("stopped at pose x=2.000"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace beckon::itest

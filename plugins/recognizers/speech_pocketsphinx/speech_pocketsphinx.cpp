@@ -158,12 +158,15 @@ class SpeechPocketsphinx : public beckon::Plugin {
 
  private:
   void on_speaking(const beckon_msg_SpeakingState& state) {
+    const bool was_speaking = speaking_;
     speaking_ = state.speaking;
     if (speaking_) {
       // What the microphone hears now is the robot: drop the utterance in progress.
       if (stream_->in_speech()) log_info("robot speaks: utterance in progress dropped");
       stream_->reset();
-    } else {
+    } else if (was_speaking) {
+      // Only the end of speaking starts the tail (the room still echoes); the latched "not
+      // speaking" every new reader gets at start must not deafen the first words.
       muted_until_ns_ = now_ns() + mute_tail_ns_;
     }
   }
