@@ -32,3 +32,10 @@ foreach(t text_console intent_keywords diffdrive_sim)
     add_dependencies(bench ${t})
   endif()
 endforeach()
+
+# gesture.dtw search and wavefront (Google Benchmark): `build/bench/dtw_bench`.
+find_package(benchmark REQUIRED)
+add_executable(dtw_bench dtw_bench.cpp)
+target_link_libraries(dtw_bench PRIVATE beckon_dtw benchmark::benchmark)
+target_compile_options(dtw_bench PRIVATE ${BECKON_WARNINGS})
+set_target_properties(dtw_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

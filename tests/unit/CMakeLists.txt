@@ -53,3 +53,10 @@ target_link_libraries(unit_speech PRIVATE beckon_speech beckon_grammar beckon_au
 add_dependencies(unit_speech audio_file speech_pocketsphinx audio_direction intent_grammar)
 target_compile_definitions(unit_speech PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 set_tests_properties(unit_speech PROPERTIES TIMEOUT 300 LABELS speech)
+# DTW library of gesture.dtw (no DDS).
+add_executable(unit_dtw test_dtw.cpp)
+set_target_properties(unit_dtw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(unit_dtw PRIVATE beckon_dtw GTest::gtest GTest::gtest_main)
+target_compile_options(unit_dtw PRIVATE ${BECKON_WARNINGS})
+add_test(NAME unit_dtw COMMAND unit_dtw)
+set_tests_properties(unit_dtw PROPERTIES TIMEOUT 120 LABELS unit)
