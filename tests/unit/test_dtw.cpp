@@ -104,7 +104,16 @@ TEST(DtwSearch, ExactSearchEqualsTheFullScan) {
       EXPECT_EQ(fast.best, full.best) << trial;
       EXPECT_EQ(fast.distance, full.distance);
       EXPECT_EQ(fast.labels, full.labels);
-      EXPECT_EQ(fast.class_distance, full.class_distance);
+      // Exact inside the relevance window; outside it a lower bound that stays outside.
+      const double window = full.distance * 1.25;
+      for (std::size_t c = 0; c < full.labels.size(); ++c) {
+        if (full.class_distance[c] <= window) {
+          EXPECT_EQ(fast.class_distance[c], full.class_distance[c]) << trial << " class " << c;
+        } else {
+          EXPECT_LE(fast.class_distance[c], full.class_distance[c]) << trial << " class " << c;
+          EXPECT_GE(fast.class_distance[c], window) << trial << " class " << c;
+        }
+      }
       EXPECT_EQ(full.dtw_evaluations, db.size());
       EXPECT_LE(fast.dtw_evaluations, full.dtw_evaluations);
     }

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <numeric>
 #include <thread>
@@ -39,7 +40,9 @@ void check_pair(const Sequence& a, const Sequence& b) {
 }
 
 // The one cell expression every variant uses, so all give identical results.
-inline double cell(double d, double left, double diagonal, double up) { return d + std::min({left, diagonal, up}); }
+inline double cell(double d, double left, double diagonal, double up) {
+  return d + std::min(std::min(left, diagonal), up);
+}
 
 // Allowed reference frames [lo, hi] for query frame i (the band is monotone in i).
 std::pair<std::size_t, std::size_t> band_range(std::size_t i, std::size_t n, std::size_t m, int band) {
@@ -106,44 +109,73 @@ double lb_kim(const Sequence& q, const Sequence& r) {
   return sum / static_cast<double>(n + m);
 }
 
-double lb_keogh(const Sequence& q, const Sequence& r, const DtwOptions& options) {
-  check_pair(q, r);
-  const std::size_t n = q.length(), m = r.length(), dims = q.dims();
-  if (n == 0 || m == 0) return kInfinity;
-  // Every query frame is matched to at least one reference frame its band allows, at a cost of
-  // at least its distance to those frames' bounding box. The windows only move forward, so
-  // monotone deques give each window's minimum and maximum in O(n + m) per value.
-  double sum = 0;
-  std::vector<double> low(n * dims), high(n * dims);
+namespace {
+
+// For every frame x of a sequence of `other_length` frames, the per-value minimum and maximum of
+// the frames of `s` that the band lets x meet (the band is symmetric, and its windows only move
+// forward, so monotone deques give them in O(other_length + s.length()) per value).
+// Empty when some frame meets none (then there is no path at all).
+struct Envelope {
+  std::vector<float> low, high;  // other_length x dims
+};
+
+Envelope envelope(const Sequence& s, std::size_t other_length, int band) {
+  const std::size_t len = s.length(), dims = s.dims();
+  Envelope e;
+  e.low.resize(other_length * dims);
+  e.high.resize(other_length * dims);
   for (std::size_t k = 0; k < dims; ++k) {
     std::deque<std::size_t> mins, maxs;
     std::size_t next = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto [lo, hi] = band_range(i, n, m, options.band);
-      for (; next <= hi && next < m; ++next) {
-        const float v = r.frame(next)[k];
-        while (!mins.empty() && r.frame(mins.back())[k] >= v) mins.pop_back();
-        while (!maxs.empty() && r.frame(maxs.back())[k] <= v) maxs.pop_back();
+    for (std::size_t x = 0; x < other_length; ++x) {
+      const auto [lo, hi] = band_range(x, other_length, len, band);
+      for (; next <= hi && next < len; ++next) {
+        const float v = s.frame(next)[k];
+        while (!mins.empty() && s.frame(mins.back())[k] >= v) mins.pop_back();
+        while (!maxs.empty() && s.frame(maxs.back())[k] <= v) maxs.pop_back();
         mins.push_back(next);
         maxs.push_back(next);
       }
       while (!mins.empty() && mins.front() < lo) mins.pop_front();
       while (!maxs.empty() && maxs.front() < lo) maxs.pop_front();
-      if (mins.empty()) return kInfinity;  // no allowed cell in this row: no path at all
-      low[i * dims + k] = r.frame(mins.front())[k];
-      high[i * dims + k] = r.frame(maxs.front())[k];
+      if (mins.empty()) return {};
+      e.low[x * dims + k] = s.frame(mins.front())[k];
+      e.high[x * dims + k] = s.frame(maxs.front())[k];
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    double s = 0;
+  return e;
+}
+
+// Sum over the frames of `s` of their distance to the envelope's box, normalised by n + m;
+// stops early (returning what it has, already above) once past `limit`.
+double envelope_bound(const Sequence& s, const Envelope& e, double scale, double limit) {
+  if (e.low.empty()) return kInfinity;
+  const std::size_t dims = s.dims();
+  double sum = 0;
+  for (std::size_t x = 0; x < s.length(); ++x) {
+    double d2 = 0;
+    const float* v = s.frame(x).data();
+    const float* lo = e.low.data() + x * dims;
+    const float* hi = e.high.data() + x * dims;
     for (std::size_t k = 0; k < dims; ++k) {
-      const double v = q.frame(i)[k];
-      const double out = v < low[i * dims + k] ? low[i * dims + k] - v : (v > high[i * dims + k] ? v - high[i * dims + k] : 0);
-      s += out * out;
+      const double out = v[k] < lo[k] ? static_cast<double>(lo[k]) - v[k] : (v[k] > hi[k] ? static_cast<double>(v[k]) - hi[k] : 0.0);
+      d2 += out * out;
     }
-    sum += std::sqrt(s);
+    sum += std::sqrt(d2);
+    if (sum / scale > limit) break;
   }
-  return sum / static_cast<double>(n + m);
+  return sum / scale;
+}
+
+}  // namespace
+
+double lb_keogh(const Sequence& q, const Sequence& r, const DtwOptions& options) {
+  check_pair(q, r);
+  const std::size_t n = q.length(), m = r.length();
+  if (n == 0 || m == 0) return kInfinity;
+  // Every query frame meets at least one reference frame its band allows, at a cost of at least
+  // its distance to those frames' bounding box.
+  return envelope_bound(q, envelope(r, n, options.band), static_cast<double>(n + m), kInfinity);
 }
 
 // --- wavefront -------------------------------------------------------------------------------
@@ -270,39 +302,69 @@ SearchResult nearest(const Sequence& query, const std::vector<Template>& templat
     class_of[t] = static_cast<std::size_t>(it - result.labels.begin());
     if (it == result.labels.end()) result.labels.push_back(templates[t].label);
   }
-  result.class_distance.assign(result.labels.size(), kInfinity);
-  std::vector<std::size_t> class_best(result.labels.size(), templates.size());
-
-  std::vector<double> bound(templates.size(), 0.0);
-  std::vector<std::size_t> order(templates.size());
-  std::iota(order.begin(), order.end(), 0);
-  if (options.use_lower_bounds) {
+  const std::size_t classes = result.labels.size();
+  std::vector<double> exact(classes, kInfinity);           // best distance computed per class
+  std::vector<std::size_t> exact_index(classes, templates.size());
+  std::vector<double> bound(classes, kInfinity);           // lowest bound of what was skipped
+  if (!options.use_lower_bounds) {
     for (std::size_t t = 0; t < templates.size(); ++t) {
-      const double kim = lb_kim(query, templates[t].sequence);
-      bound[t] = std::max(kim, lb_keogh(query, templates[t].sequence, options.dtw));
+      ++result.dtw_evaluations;
+      const double d = dtw(query, templates[t].sequence, options.dtw);
+      if (d < exact[class_of[t]]) exact[class_of[t]] = d, exact_index[class_of[t]] = t;
     }
-    // Most promising first, so the per-class bests drop fast and prune the rest.
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bound[a] < bound[b]; });
+  } else {
+    // Exact for the best and for every class within the relevance window: a template is skipped
+    // only when a bound shows it is above both its class's best so far and the window over the
+    // overall best so far (strictly, so ties are still decided by index).
+    double overall = kInfinity;
+    const double window = 1 + std::max(0.0, options.relevance);
+    const auto limit_for = [&](std::size_t c) { return std::min(exact[c], overall * window); };
+    const auto skip = [&](std::size_t t, double lower) {
+      const std::size_t c = class_of[t];
+      if (!(lower > limit_for(c))) return false;
+      bound[c] = std::min(bound[c], lower);  // what we know of the skipped one
+      return true;
+    };
+    std::vector<double> kim(templates.size());
+    for (std::size_t t = 0; t < templates.size(); ++t) kim[t] = lb_kim(query, templates[t].sequence);
+    std::vector<std::size_t> order(templates.size());
+    std::iota(order.begin(), order.end(), 0);
+    // Most promising first, so the bests drop fast and prune the rest.
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return kim[a] < kim[b]; });
+    // The query's envelope against each template length, built once per length: LB_Keogh with
+    // the roles swapped (every template frame meets a query frame its band allows) then costs
+    // one pass over the template.
+    std::map<std::size_t, Envelope> query_envelopes;
+    const std::size_t n = query.length();
+    for (const std::size_t t : order) {
+      const Sequence& r = templates[t].sequence;
+      const std::size_t c = class_of[t];
+      check_pair(query, r);
+      if (skip(t, kim[t])) continue;
+      if (n > 0 && r.length() > 0) {
+        auto it = query_envelopes.find(r.length());
+        if (it == query_envelopes.end())
+          it = query_envelopes.emplace(r.length(), envelope(query, r.length(), options.dtw.band)).first;
+        const double keogh = envelope_bound(r, it->second, static_cast<double>(n + r.length()), limit_for(c));
+        if (skip(t, std::max(kim[t], keogh))) continue;
+      }
+      ++result.dtw_evaluations;
+      const double limit = limit_for(c);
+      const double d = dtw_bounded(query, r, options.dtw, limit);
+      if (d == kInfinity && limit < kInfinity) {
+        bound[c] = std::min(bound[c], limit);  // abandoned: its distance exceeds the limit
+        continue;
+      }
+      if (d < exact[c] || (d == exact[c] && t < exact_index[c])) exact[c] = d, exact_index[c] = t;
+      overall = std::min(overall, d);
+    }
   }
-  for (const std::size_t t : order) {
-    const std::size_t c = class_of[t];
-    double& best = result.class_distance[c];
-    // Exact: skip only what cannot beat (or tie with a lower index) the class's best so far.
-    if (options.use_lower_bounds && (bound[t] > best || (bound[t] == best && t > class_best[c]))) continue;
-    ++result.dtw_evaluations;
-    const double d = options.use_lower_bounds ? dtw_bounded(query, templates[t].sequence, options.dtw, best)
-                                              : dtw(query, templates[t].sequence, options.dtw);
-    if (d < best || (d == best && t < class_best[c])) {
-      best = d;
-      class_best[c] = t;
-    }
+  result.class_distance.resize(classes);
+  for (std::size_t c = 0; c < classes; ++c) {
+    result.class_distance[c] = std::min(exact[c], bound[c]);
+    if (exact[c] < result.distance || (exact[c] == result.distance && exact_index[c] < result.best))
+      result.distance = exact[c], result.best = exact_index[c];
   }
-  for (std::size_t c = 0; c < result.labels.size(); ++c)
-    if (result.class_distance[c] < result.distance ||
-        (result.class_distance[c] == result.distance && class_best[c] < result.best)) {
-      result.distance = result.class_distance[c];
-      result.best = class_best[c];
-    }
   return result;
 }
 

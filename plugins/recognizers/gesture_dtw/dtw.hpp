@@ -84,15 +84,19 @@ struct Template {
 
 struct SearchResult {
   std::size_t best = 0;                 // index of the nearest template (ties: the lower index)
-  double distance = kInfinity;
+  double distance = kInfinity;          // exact
   std::vector<std::string> labels;      // every label, in first-appearance order
-  std::vector<double> class_distance;   // nearest distance per label (exact), same order
+  // Nearest distance per label, same order: exact for every label within (1 + relevance) of
+  // the best distance; for the others a lower bound that is itself beyond that window (such a
+  // class gets no weight in a distribution anyway).
+  std::vector<double> class_distance;
   std::size_t dtw_evaluations = 0;      // how many full or abandoned DTW tables were filled
 };
 
 struct SearchOptions {
   DtwOptions dtw;
-  bool use_lower_bounds = true;   // false = brute force (the reference)
+  bool use_lower_bounds = true;   // false = brute force: every distance exact (the reference)
+  double relevance = 0.25;        // window above the best distance where class distances are exact
 };
 
 SearchResult nearest(const Sequence& query, const std::vector<Template>& templates, const SearchOptions& options = {});
