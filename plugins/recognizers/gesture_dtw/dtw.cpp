@@ -245,51 +245,41 @@ double WavefrontPool::dtw(const Sequence& q, const Sequence& r, const DtwOptions
   check_pair(q, r);
   const std::size_t n = q.length(), m = r.length();
   if (n == 0 || m == 0) return kInfinity;
-  // Three anti-diagonals indexed by the query frame i: k-2, k-1 and k (cells i + j = k).
-  std::vector<double> d2(n, kInfinity), d1(n, kInfinity), d0(n, kInfinity);
-  double* before = d2.data();
-  double* last = d1.data();
-  double* now = d0.data();
-  const std::size_t diagonals = n + m - 1;
-  std::size_t k = 0;
-  const unsigned parts = impl_->threads;
-  auto rotate = [&]() noexcept {
-    double* oldest = before;
-    before = last;
-    last = now;
-    now = oldest;
-    ++k;
-  };
-  std::barrier sync(static_cast<std::ptrdiff_t>(parts), rotate);
-  impl_->run([&](unsigned part) {
-    while (k < diagonals) {
-      const std::size_t k_now = k;
-      const std::size_t i_lo = k_now >= m ? k_now - m + 1 : 0, i_hi = std::min(n - 1, k_now);
-      const std::size_t count = i_hi - i_lo + 1;
-      const std::size_t from = i_lo + count * part / parts, to = i_lo + count * (part + 1) / parts;
-      for (std::size_t i = from; i < to; ++i) {
-        const std::size_t j = k_now - i;
-        if (!in_band(i, j, n, m, options.band)) {
-          now[i] = kInfinity;
-          continue;
-        }
+  // Seed 000's anti-diagonal order, on tiles: cell (i, j) needs only (i, j-1), (i-1, j-1) and
+  // (i-1, j), so the tiles of one anti-diagonal of tiles are independent. Synchronising once per
+  // tile diagonal instead of once per cell diagonal keeps the threads busy.
+  constexpr std::size_t kTile = 64;
+  const std::size_t tiles_i = (n + kTile - 1) / kTile, tiles_j = (m + kTile - 1) / kTile;
+  std::vector<double> g(n * m, kInfinity);
+  const auto fill_tile = [&](std::size_t ti, std::size_t tj) {
+    for (std::size_t i = ti * kTile; i < std::min(n, (ti + 1) * kTile); ++i) {
+      const auto [lo, hi] = band_range(i, n, m, options.band);
+      for (std::size_t j = std::max(tj * kTile, lo); j < std::min(m, (tj + 1) * kTile) && j <= hi; ++j) {
         const double d = frame_distance(q.frame(i), r.frame(j));
         if (i == 0 && j == 0) {
-          now[i] = d;
+          g[0] = d;
           continue;
         }
-        const double left = j > 0 ? last[i] : kInfinity;               // (i, j-1): diagonal k-1
-        const double diagonal = (i > 0 && j > 0) ? before[i - 1] : kInfinity;  // (i-1, j-1): k-2
-        const double up = i > 0 ? last[i - 1] : kInfinity;             // (i-1, j): k-1
-        now[i] = cell(d, left, diagonal, up);
+        const double left = j > 0 ? g[i * m + j - 1] : kInfinity;
+        const double diagonal = (i > 0 && j > 0) ? g[(i - 1) * m + j - 1] : kInfinity;
+        const double up = i > 0 ? g[(i - 1) * m + j] : kInfinity;
+        g[i * m + j] = cell(d, left, diagonal, up);
       }
-      // Cells of this diagonal outside [i_lo, i_hi] are never read for it: the next diagonal
-      // reads only indices its own cells' neighbours have, all inside the previous ranges.
+    }
+  };
+  const std::size_t diagonals = tiles_i + tiles_j - 1;
+  std::size_t k = 0;
+  const unsigned parts = impl_->threads;
+  std::barrier sync(static_cast<std::ptrdiff_t>(parts), [&]() noexcept { ++k; });
+  impl_->run([&](unsigned part) {
+    while (k < diagonals) {
+      const std::size_t ti_lo = k >= tiles_j ? k - tiles_j + 1 : 0, ti_hi = std::min(tiles_i - 1, k);
+      for (std::size_t ti = ti_lo + part; ti <= ti_hi; ti += parts) fill_tile(ti, k - ti);
       sync.arrive_and_wait();
     }
   });
-  const double g = last[n - 1];  // after the final rotation the last diagonal is `last`
-  return std::isfinite(g) ? g / static_cast<double>(n + m) : kInfinity;
+  const double last = g[n * m - 1];
+  return std::isfinite(last) ? last / static_cast<double>(n + m) : kInfinity;
 }
 
 // --- search ------------------------------------------------------------------------------------

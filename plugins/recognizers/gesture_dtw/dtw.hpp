@@ -67,7 +67,8 @@ class WavefrontPool {
   WavefrontPool(const WavefrontPool&) = delete;
   WavefrontPool& operator=(const WavefrontPool&) = delete;
   unsigned threads() const;
-  // dtw() computed one anti-diagonal at a time, the cells of each diagonal split over the pool.
+  // dtw() computed one anti-diagonal of 64 x 64 tiles at a time, the tiles of each diagonal
+  // split over the pool (the whole table is kept: n x m doubles).
   double dtw(const Sequence& query, const Sequence& reference, const DtwOptions& options = {});
 
   struct Impl;
