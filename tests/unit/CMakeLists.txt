@@ -52,7 +52,8 @@ beckon_unit_test(unit_speech 167 test_speech.cpp)
 target_link_libraries(unit_speech PRIVATE beckon_speech beckon_grammar beckon_audio)
 add_dependencies(unit_speech audio_file speech_pocketsphinx audio_direction intent_grammar)
 target_compile_definitions(unit_speech PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-set_tests_properties(unit_speech PROPERTIES TIMEOUT 300 LABELS speech)
+# Also in the ASan+UBSan run (31 s there, no findings when added).
+set_tests_properties(unit_speech PROPERTIES TIMEOUT 300 LABELS "unit;speech")
 # DTW library of gesture.dtw (no DDS).
 add_executable(unit_dtw test_dtw.cpp)
 set_target_properties(unit_dtw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
