@@ -5,7 +5,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -124,23 +123,26 @@ Envelope envelope(const Sequence& s, std::size_t other_length, int band) {
   Envelope e;
   e.low.resize(other_length * dims);
   e.high.resize(other_length * dims);
+  // Monotone queues of frame indices in plain vectors (a head index instead of pop_front):
+  // each index enters and leaves once.
+  std::vector<std::size_t> mins(len), maxs(len);
   for (std::size_t k = 0; k < dims; ++k) {
-    std::deque<std::size_t> mins, maxs;
-    std::size_t next = 0;
+    std::size_t min_head = 0, min_tail = 0, max_head = 0, max_tail = 0, next = 0;
+    const auto value = [&](std::size_t f) { return s.frame(f)[k]; };
     for (std::size_t x = 0; x < other_length; ++x) {
       const auto [lo, hi] = band_range(x, other_length, len, band);
       for (; next <= hi && next < len; ++next) {
-        const float v = s.frame(next)[k];
-        while (!mins.empty() && s.frame(mins.back())[k] >= v) mins.pop_back();
-        while (!maxs.empty() && s.frame(maxs.back())[k] <= v) maxs.pop_back();
-        mins.push_back(next);
-        maxs.push_back(next);
+        const float v = value(next);
+        while (min_tail > min_head && value(mins[min_tail - 1]) >= v) --min_tail;
+        while (max_tail > max_head && value(maxs[max_tail - 1]) <= v) --max_tail;
+        mins[min_tail++] = next;
+        maxs[max_tail++] = next;
       }
-      while (!mins.empty() && mins.front() < lo) mins.pop_front();
-      while (!maxs.empty() && maxs.front() < lo) maxs.pop_front();
-      if (mins.empty()) return {};
-      e.low[x * dims + k] = s.frame(mins.front())[k];
-      e.high[x * dims + k] = s.frame(maxs.front())[k];
+      while (min_head < min_tail && mins[min_head] < lo) ++min_head;
+      while (max_head < max_tail && maxs[max_head] < lo) ++max_head;
+      if (min_head == min_tail) return {};
+      e.low[x * dims + k] = value(mins[min_head]);
+      e.high[x * dims + k] = value(maxs[max_head]);
     }
   }
   return e;
