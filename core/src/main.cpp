@@ -56,6 +56,8 @@ Evaluation
   eval speech --grammar GRAMMAR --labels LABELS.tsv [--root DIR] [--json] [--plot PNG]
                          decode recordings like speech.pocketsphinx and score them
                          (beckon eval speech --help for all options)
+  eval gestures (--train DIR --test DIR | --cross-subject DIR) [--json]
+                         classify skeleton clips by DTW (beckon eval gestures --help)
 
 Plugins are found in $BECKON_PLUGIN_PATH (colon-separated), <prefix>/lib/beckon/plugins next to
 this executable, and the install prefix. Exit codes: 0 ok, 1 runtime failure, 2 bad input.
@@ -350,8 +352,8 @@ int exec_evaluator(int argc, char** argv) {
     return 2;
   }
   const std::string kind = argv[2];
-  if (kind != "speech") {
-    std::cerr << "beckon eval: unknown evaluation '" << kind << "' (known: speech)\n";
+  if (kind != "speech" && kind != "gestures") {
+    std::cerr << "beckon eval: unknown evaluation '" << kind << "' (known: speech, gestures)\n";
     return 2;
   }
   std::error_code ec;

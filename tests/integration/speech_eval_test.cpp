@@ -119,9 +119,9 @@ TEST(EvalSpeech, BadArgumentsExitTwoWithTheReason) {
   const RunResult bad_grammar = beckon({"eval", "speech", "--grammar", bad.string(), "--labels", labels.string()}, dir);
   EXPECT_EQ(bad_grammar.exit.code, 2);
   EXPECT_NE(bad_grammar.err.find("bad.gram:3:"), std::string::npos) << bad_grammar.err;
-  const RunResult unknown = beckon({"eval", "gestures"}, dir);
+  const RunResult unknown = beckon({"eval", "smells"}, dir);
   EXPECT_EQ(unknown.exit.code, 2);
-  EXPECT_NE(unknown.err.find("gestures"), std::string::npos);
+  EXPECT_NE(unknown.err.find("smells"), std::string::npos);
 }
 
 }  // namespace

@@ -61,3 +61,12 @@ target_link_libraries(unit_dtw PRIVATE beckon_dtw GTest::gtest GTest::gtest_main
 target_compile_options(unit_dtw PRIVATE ${BECKON_WARNINGS})
 add_test(NAME unit_dtw COMMAND unit_dtw)
 set_tests_properties(unit_dtw PROPERTIES TIMEOUT 120 LABELS unit)
+# MSR Action3D reading, gesture features and recognition on the shared clips (no DDS).
+add_executable(unit_gesture_data test_gesture_data.cpp)
+set_target_properties(unit_gesture_data PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(unit_gesture_data PRIVATE beckon_dtw beckon_host GTest::gtest GTest::gtest_main)
+target_compile_options(unit_gesture_data PRIVATE ${BECKON_WARNINGS})
+target_compile_definitions(unit_gesture_data PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}")
+add_test(NAME unit_gesture_data COMMAND unit_gesture_data)
+set_tests_properties(unit_gesture_data PROPERTIES TIMEOUT 120 LABELS unit)

@@ -1,0 +1,59 @@
+#include "msr_action3d.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace beckon::gesture {
+
+std::optional<MsrClip> parse_msr_name(const std::filesystem::path& file) {
+  MsrClip clip;
+  char tail[32] = {};
+  if (std::sscanf(file.filename().c_str(), "a%2d_s%2d_e%2d_%31s", &clip.action, &clip.subject, &clip.instance, tail) != 4 ||
+      std::string(tail) != "skeleton3D.txt")
+    return std::nullopt;
+  return clip;
+}
+
+MsrClip read_msr_clip(const std::filesystem::path& file) {
+  std::optional<MsrClip> clip = parse_msr_name(file);
+  if (!clip) throw SkeletonFileError(file.string() + ": not an MSR Action3D name (aAA_sSS_eEE_skeleton3D.txt)");
+  std::ifstream in(file);
+  if (!in) throw SkeletonFileError(file.string() + ": cannot read");
+  std::string line;
+  SkeletonFrame frame{};
+  int joint = 0, number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream fields(line);
+    JointSample s;
+    if (!(fields >> s.x >> s.y >> s.z >> s.confidence))
+      throw SkeletonFileError(file.string() + ":" + std::to_string(number) + ": expected 'x y z confidence'");
+    if (!std::isfinite(s.x) || !std::isfinite(s.y) || !std::isfinite(s.z) || !std::isfinite(s.confidence))
+      throw SkeletonFileError(file.string() + ":" + std::to_string(number) + ": non-finite value");
+    frame[static_cast<std::size_t>(joint++)] = s;
+    if (joint == joint_count) {
+      clip->frames.push_back(frame);
+      joint = 0;
+    }
+  }
+  if (joint != 0)
+    throw SkeletonFileError(file.string() + ": truncated: the last frame has " + std::to_string(joint) + " of 20 joints");
+  if (clip->frames.empty()) throw SkeletonFileError(file.string() + ": no frames");
+  return *clip;
+}
+
+std::vector<MsrClip> read_msr_folder(const std::filesystem::path& folder) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder))
+    if (entry.is_regular_file() && parse_msr_name(entry.path())) files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  std::vector<MsrClip> clips;
+  for (const auto& f : files) clips.push_back(read_msr_clip(f));
+  return clips;
+}
+
+}  // namespace beckon::gesture
