@@ -24,7 +24,8 @@ namespace {
 constexpr const char* kUsage =
     R"(usage: beckon eval gestures (--train DIR --test DIR | --cross-subject DIR) [--format msr-action3d]
                             [--json] [--band B] [--features hands|hands-elbows|arms|body]
-                            [--no-center] [--velocity W] [--actions FILE]
+                            [--origin spine|shoulder-centre|hip-centre|head] [--no-center]
+                            [--velocity W] [--actions FILE]
 Classifies every test clip by its nearest training template under DTW (gesture.dtw's exact
 search) and prints n, correct, accuracy, per-class accuracy, the confusion matrix and the
 classification time per clip (p50, p95). --cross-subject: leave one subject out in turn.
@@ -86,6 +87,14 @@ int run(int argc, char** argv) {
     else if (a == "--actions") actions_file = value();
     else if (a == "--velocity") f.velocity_weight = std::stof(value());
     else if (a == "--no-center") f.center = false;
+    else if (a == "--origin") {
+      const std::string v = value();
+      if (v == "spine") f.origin = spine;
+      else if (v == "shoulder-centre") f.origin = shoulder_center;
+      else if (v == "hip-centre") f.origin = hip_center;
+      else if (v == "head") f.origin = head;
+      else throw std::invalid_argument("--origin: spine, shoulder-centre, hip-centre or head, not '" + v + "'");
+    }
     else if (a == "--features") {
       const std::string v = value();
       if (v == "hands") f.set = FeatureSet::hands;

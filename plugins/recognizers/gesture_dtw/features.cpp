@@ -44,7 +44,8 @@ Sequence features(const std::vector<SkeletonFrame>& frames, const FeatureOptions
         last[static_cast<std::size_t>(j)] = f[static_cast<std::size_t>(j)];
         seen[static_cast<std::size_t>(j)] = true;
       }
-    const JointSample origin = seen[shoulder_center] ? last[shoulder_center] : f[shoulder_center];
+    const auto o = static_cast<std::size_t>(options.origin);
+    const JointSample origin = seen[o] ? last[o] : f[o];
     for (const int j : joints) {
       const JointSample& p = seen[static_cast<std::size_t>(j)] ? last[static_cast<std::size_t>(j)] : origin;
       values.push_back((p.x - origin.x) / width);
