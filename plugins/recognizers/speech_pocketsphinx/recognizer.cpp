@@ -13,7 +13,6 @@
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <optional>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -79,7 +78,7 @@ bool set_jsgf(ps_decoder_t* ps, const char* name, const std::string& text) {
 // Word -> every pronunciation, from a CMU-format dictionary ("word(2) PH ON ES").
 using Pronunciations = std::map<std::string, std::set<std::string>>;
 
-Pronunciations read_dictionary(const std::filesystem::path& file) {
+Pronunciations parse_dictionary(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw SpeechError("cannot read the pronunciation dictionary " + file.string());
   Pronunciations out;
@@ -93,6 +92,16 @@ Pronunciations read_dictionary(const std::filesystem::path& file) {
     if (!phones.empty()) out[word].insert(phones);
   }
   return out;
+}
+
+// Read once per process and file, like the language model below: the en-us dictionary has
+// 130 000 lines and every configure (the conformance kit configures ten times) needs it.
+const Pronunciations& read_dictionary(const std::filesystem::path& file) {
+  static std::mutex mutex;
+  static std::map<std::filesystem::path, Pronunciations> cache;
+  const std::lock_guard lock(mutex);
+  if (const auto it = cache.find(file); it != cache.end()) return it->second;
+  return cache.emplace(file, parse_dictionary(file)).first->second;
 }
 
 // Words of the language model, most frequent first. Read once per process and model: the
@@ -229,7 +238,6 @@ struct Recognizer::Impl {
   int first_frame = 0;            // stream frame at which the utterance began
 
   bool in_utterance = false;
-  std::vector<std::pair<std::string, std::string>> added;  // extra pronunciations
 
   void add_pronunciations(ps_decoder_t* ps) {
     for (std::size_t i = 0; i < options.pronunciations.size(); ++i) {
@@ -283,7 +291,7 @@ Recognizer::Recognizer(const RecognizerOptions& options) : impl_(std::make_uniqu
   // The background: frequent English words that the grammar does not contain and that do not
   // sound like one of its words: at least background_min_distance phone edits from each
   // (homophones such as know/no, and near ones such as town/down, would steal real commands).
-  const Pronunciations dictionary = read_dictionary(options.dictionary);
+  const Pronunciations& dictionary = read_dictionary(options.dictionary);
   std::set<std::string> grammar_set(options.grammar_words.begin(), options.grammar_words.end());
   std::vector<std::vector<std::string>> grammar_sounds;
   for (const std::string& word : options.grammar_words)
