@@ -44,6 +44,12 @@ beckon_unit_test(unit_audio_direction 165 test_audio_direction.cpp)
 target_link_libraries(unit_audio_direction PRIVATE audio_direction_dsp beckon_audio)
 add_dependencies(unit_audio_direction audio_direction audio_file)
 target_compile_definitions(unit_audio_direction PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+# The DoaSpeech cases are an evaluation (minutes of audio at four SNRs, ~2.5 min under ASan on a
+# slow machine): their own ctest entry, labelled eval, so the sanitizer run keeps to the unit cases.
+set_tests_properties(unit_audio_direction PROPERTIES TIMEOUT 120 LABELS unit)
+set_property(TEST unit_audio_direction APPEND PROPERTY ENVIRONMENT "GTEST_FILTER=-DoaSpeech.*")
+add_test(NAME eval_audio_direction COMMAND unit_audio_direction --gtest_filter=DoaSpeech.*)
+set_tests_properties(eval_audio_direction PROPERTIES ENVIRONMENT "${BECKON_TEST_ENV}" TIMEOUT 300 LABELS eval)
 # audio.alsa: real capture from alsa-lib's null PCM and devices built on it (no sound card needed).
 beckon_unit_test(unit_audio_alsa 166 test_audio_alsa.cpp)
 add_dependencies(unit_audio_alsa audio_alsa)
