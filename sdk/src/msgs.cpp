@@ -64,6 +64,21 @@ BECKON_FIELDS(beckon_msg_SpeakingState, F("header", header); F("speaking", speak
               F("source", source));
 BECKON_FIELDS(beckon_msg_SoundDirection, F("header", header); F("azimuth", azimuth);
               F("confidence", confidence); F("level_db", level_db); F("source", source));
+BECKON_FIELDS(beckon_msg_Joint, F("name", name); F("position", position); F("confidence", confidence));
+BECKON_FIELDS(beckon_msg_Skeleton, F("header", header); F("body_id", body_id); F("joints", joints);
+              F("frame_index", frame_index); F("source", source); F("clip_id", clip_id);
+              F("label", label); F("end_of_clip", end_of_clip));
+BECKON_FIELDS(beckon_msg_ClassScore, F("label", label); F("probability", probability);
+              F("distance", distance));
+BECKON_FIELDS(beckon_msg_Gesture, F("header", header); F("body_id", body_id); F("label", label);
+              F("confidence", confidence); F("rejected", rejected); F("reason", reason);
+              F("distribution", distribution); F("start_ns", start_ns); F("end_ns", end_ns);
+              F("clip_id", clip_id); F("expected", expected); F("source", source));
+BECKON_FIELDS(beckon_msg_Pointing, F("header", header); F("body_id", body_id); F("hand", hand);
+              F("angle", angle); F("origin", origin); F("ray", ray); F("confidence", confidence);
+              F("held", held); F("source", source));
+BECKON_FIELDS(beckon_msg_HandZones, F("header", header); F("body_id", body_id); F("left", left);
+              F("right", right); F("source", source));
 BECKON_FIELDS(beckon_msg_Ping, F("seq", seq); F("sent_ns", sent_ns); F("payload", payload));
 #undef F
 #undef BECKON_FIELDS
@@ -267,6 +282,10 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<beckon_msg_AudioChunk>(),
       make_support<beckon_msg_SpeakingState>(),
       make_support<beckon_msg_SoundDirection>(),
+      make_support<beckon_msg_Skeleton>(),
+      make_support<beckon_msg_Gesture>(),
+      make_support<beckon_msg_Pointing>(),
+      make_support<beckon_msg_HandZones>(),
       make_support<beckon_msg_Ping>(),
   };
   static const std::vector<const TypeSupport*> list = [] {

@@ -41,7 +41,8 @@ TEST(MsrAction3D, ReadsFramesAndLabelsFromTheName) {
   EXPECT_EQ(clip.subject, 7);
   EXPECT_EQ(clip.instance, 2);
   ASSERT_EQ(clip.frames.size(), 12u);
-  EXPECT_FLOAT_EQ(clip.frames[0][left_shoulder].x, -0.2f);
+  // Kinect x (left) becomes the sensor frame's y; Kinect z (depth) its x; Kinect y its z.
+  EXPECT_FLOAT_EQ(clip.frames[0][left_shoulder].y, -0.2f);
 }
 
 TEST(MsrAction3D, BrokenFilesAreRefusedWithTheirPosition) {

@@ -29,12 +29,12 @@ MsrClip read_msr_clip(const std::filesystem::path& file) {
     ++number;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     std::istringstream fields(line);
-    JointSample s;
-    if (!(fields >> s.x >> s.y >> s.z >> s.confidence))
+    float kx = 0, ky = 0, kz = 0, confidence = 0;  // Kinect skeleton space: x left, y up, z ahead
+    if (!(fields >> kx >> ky >> kz >> confidence))
       throw SkeletonFileError(file.string() + ":" + std::to_string(number) + ": expected 'x y z confidence'");
-    if (!std::isfinite(s.x) || !std::isfinite(s.y) || !std::isfinite(s.z) || !std::isfinite(s.confidence))
+    if (!std::isfinite(kx) || !std::isfinite(ky) || !std::isfinite(kz) || !std::isfinite(confidence))
       throw SkeletonFileError(file.string() + ":" + std::to_string(number) + ": non-finite value");
-    frame[static_cast<std::size_t>(joint++)] = s;
+    frame[static_cast<std::size_t>(joint++)] = JointSample{kz, kx, ky, confidence};
     if (joint == joint_count) {
       clip->frames.push_back(frame);
       joint = 0;

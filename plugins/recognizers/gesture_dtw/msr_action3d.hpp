@@ -22,6 +22,8 @@ enum MsrJoint : int {
   left_ankle, right_ankle, left_foot, right_foot, head, joint_count
 };
 
+// Sensor frame of beckon::msg::Skeleton (REP 103): x ahead of the sensor, y to its left, z up,
+// metres. The Kinect's skeleton space (x left, y up, z ahead) is turned into it on reading.
 struct JointSample {
   float x = 0, y = 0, z = 0;
   float confidence = 0;

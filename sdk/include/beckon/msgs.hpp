@@ -63,6 +63,10 @@ BECKON_MSG_TRAITS(beckon_msg_Health, "beckon::msg::Health");
 BECKON_MSG_TRAITS(beckon_msg_AudioChunk, "beckon::msg::AudioChunk");
 BECKON_MSG_TRAITS(beckon_msg_SpeakingState, "beckon::msg::SpeakingState");
 BECKON_MSG_TRAITS(beckon_msg_SoundDirection, "beckon::msg::SoundDirection");
+BECKON_MSG_TRAITS(beckon_msg_Skeleton, "beckon::msg::Skeleton");
+BECKON_MSG_TRAITS(beckon_msg_Gesture, "beckon::msg::Gesture");
+BECKON_MSG_TRAITS(beckon_msg_Pointing, "beckon::msg::Pointing");
+BECKON_MSG_TRAITS(beckon_msg_HandZones, "beckon::msg::HandZones");
 BECKON_MSG_TRAITS(beckon_msg_Ping, "beckon::msg::Ping");
 #undef BECKON_MSG_TRAITS
 
