@@ -95,6 +95,63 @@ TEST(GestureFeatures, UntrackedJointsKeepTheirLastGoodPosition) {
   EXPECT_THROW(features({}), SkeletonFileError);
 }
 
+TEST(GestureFeatures, GapsAreInterpolatedAndUntrackedFramesDropped) {
+  std::vector<SkeletonFrame> frames(5);
+  for (auto& f : frames)
+    for (auto& j : f) j = {2, 0, 0, 1};
+  for (auto& f : frames) f[left_shoulder].y = 0.2f, f[right_shoulder].y = -0.2f;
+  frames[0][right_hand] = {2, -0.4f, 0, 1};
+  frames[1][right_hand] = {9, 9, 9, 0};   // confidence 0: not tracked, the position is meaningless
+  frames[2][right_hand] = {0, 0, 0, 1};   // the Kinect's zeros for an untracked joint
+  frames[3][right_hand] = {2, -0.4f, 0.6f, 1};
+  for (auto& j : frames[4]) j = {0, 0, 0, 0};  // the body was lost for a frame: dropped
+  FeatureOptions o;
+  o.center = false;
+  o.set = FeatureSet::hands;
+  o.leg_weight = 0;
+  const Sequence s = features(frames, o);
+  ASSERT_EQ(s.length(), 4u);
+  ASSERT_EQ(s.dims(), 6u);
+  // Right hand z (value 5) over shoulder width 0.4: 0 ... 1.5, the gap filled on the line.
+  EXPECT_NEAR(s.frame(1)[5], 0.5f, 1e-5);
+  EXPECT_NEAR(s.frame(2)[5], 1.0f, 1e-5);
+  EXPECT_NEAR(s.frame(3)[5], 1.5f, 1e-5);
+  // Below min_confidence counts as missing too.
+  frames[1][right_hand] = {2, -0.4f, 1.5f, 0.3f};
+  EXPECT_NEAR(features(frames, o).frame(1)[5], 3.75f, 1e-5);
+  o.min_confidence = 0.5f;
+  EXPECT_NEAR(features(frames, o).frame(1)[5], 0.5f, 1e-5);
+  std::vector<SkeletonFrame> lost(3);
+  EXPECT_THROW(features(lost), SkeletonFileError);
+}
+
+TEST(GestureFeatures, TrunkMotionStaysUnlessTheOriginIsFollowed) {
+  // Arms and legs fixed to a body that bobs up and down (jogging-like): a clip-fixed origin
+  // keeps the motion, following the spine frame by frame removes it.
+  std::vector<SkeletonFrame> frames(10);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    for (auto& j : frames[i]) j = {2, 0, 0.1f * static_cast<float>(i % 2), 1};
+    frames[i][left_shoulder].y = 0.2f, frames[i][right_shoulder].y = -0.2f;
+  }
+  FeatureOptions o;
+  EXPECT_EQ(features(frames, o).dims(), 30u);  // arms + knees and ankles
+  EXPECT_NEAR(std::abs(features(frames, o).frame(0)[2]), 0.125f, 1e-5);
+  o.follow_origin = true;
+  EXPECT_NEAR(features(frames, o).frame(0)[2], 0.0f, 1e-6);
+  // Legs carry leg_weight: the right ankle's z (value 29) moves half as much as a hand's.
+  o.follow_origin = false;
+  const Sequence s = features(frames, o);
+  EXPECT_NEAR(std::abs(s.frame(0)[29]), 0.5f * std::abs(s.frame(0)[2]), 1e-5);
+}
+
+TEST(GestureFeatures, LeftAndRightAreNotMirrored) {
+  beckon::test::TempDir dir;
+  const MsrClip right = read_msr_clip(dir.write("a01_s01_e01_skeleton3D.txt", clip_text(30)));
+  MsrClip left = right;
+  for (auto& f : left.frames) std::swap(f[left_hand], f[right_hand]);
+  EXPECT_GT(dtw(features(right.frames), features(left.frames)), 0.1);
+}
+
 TEST(GestureRecognition, SharedClipsLeaveOneSubjectOut) {
   const std::filesystem::path dir = std::filesystem::path(BECKON_SHARED_DATA_DIR) / "skeleton/msr-action3d";
   if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "shared recordings " << dir << " are absent";
@@ -121,8 +178,8 @@ TEST(GestureRecognition, SharedClipsLeaveOneSubjectOut) {
         right += db[nearest(s, db).best].label == std::to_string(c.action) ? 1 : 0;
       }
   }
-  // Measured: about 70 % (eight of twenty actions, two held-out subjects; chance is 12.5 %).
-  EXPECT_GE(right, total * 55 / 100) << right << " of " << total;
+  // Measured: 40 of 48, 83 % (eight of twenty actions, two held-out subjects; chance is 12.5 %).
+  EXPECT_GE(right, total * 70 / 100) << right << " of " << total;
 }
 
 }  // namespace
