@@ -48,6 +48,7 @@ add_subdirectory(sdk)
 add_subdirectory(sdk/conformance)
 add_subdirectory(sdk/audio)
 add_subdirectory(core)
+add_subdirectory(tools/eval_plot)
 add_subdirectory(plugins)
 
 if(BECKON_BUILD_TESTS)

@@ -37,6 +37,7 @@ std::optional<double> parse_number(const std::string& text, const std::string& w
 int cmd_topics(const Args& args);
 int cmd_echo(const Args& args);
 int cmd_pub(const Args& args);
+int cmd_record(const Args& args);
 int cmd_grammar(const Args& args);  // cli_grammar.cpp
 
 }  // namespace beckon::cli

@@ -1,6 +1,7 @@
 // `beckon topics`, `echo` and `pub`: look at and talk to a live DDS domain, ROS 2 nodes included.
 #include <chrono>
 #include <csignal>
+#include <fstream>
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
@@ -10,6 +11,7 @@
 
 #include "beckon/host/runtime.hpp"
 #include "beckon/msgs.hpp"
+#include "beckon/recording.hpp"
 #include "cli.hpp"
 
 namespace beckon::cli {
@@ -287,6 +289,121 @@ int cmd_pub(const Args& args) {
   if (matched) std::this_thread::sleep_for(std::chrono::milliseconds(300));
   dds_sample_free(sample, type->descriptor, DDS_FREE_CONTENTS);
   return rc;
+}
+
+}  // namespace beckon::cli
+
+namespace beckon::cli {
+
+int cmd_record(const Args& args) {
+  const std::string output = args.value("--output").value_or("");
+  if (args.has("--help") || args.positional.empty() || output.empty()) {
+    std::cout << "usage: beckon record TOPIC... -o FILE [--duration S] [--count N] [--wait S] [--domain D]\n"
+                 "Writes every sample on the topics to FILE as a beckon recording (JSON lines: a header,\n"
+                 "then {\"t\",\"topic\",\"type\",\"data\"} per sample) until S seconds pass, N samples are\n"
+                 "written, or SIGINT. Types come from the topics' writers (waits up to --wait S, default 3,\n"
+                 "for them). replay.file and skeleton.file play recordings back. Exit 0 done, 2 bad input.\n";
+    return args.has("--help") ? 0 : 2;
+  }
+  std::optional<double> duration, wait = 3.0;
+  std::optional<long> count;
+  if (const auto d = args.value("--duration")) {
+    duration = parse_number(*d, "--duration");
+    if (!duration || *duration <= 0) return 2;
+  }
+  if (const auto w = args.value("--wait")) {
+    wait = parse_number(*w, "--wait");
+    if (!wait || *wait < 0) return 2;
+  }
+  if (const auto c = args.value("--count")) {
+    const auto v = parse_number(*c, "--count");
+    if (!v || *v < 1) return 2;
+    count = static_cast<long>(*v);
+  }
+  Entity participant = make_participant(args);
+  if (participant.get() <= 0) return 2;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+
+  // Discovery until every topic has a writer (or the wait is over).
+  std::vector<Endpoint> seen;
+  const auto give_up = Clock::now() + std::chrono::duration<double>(*wait);
+  for (;;) {
+    seen = discover(participant.get(), 0.2);
+    const bool all = std::all_of(args.positional.begin(), args.positional.end(), [&](const std::string& t) {
+      return std::any_of(seen.begin(), seen.end(), [&](const Endpoint& e) { return e.topic == t && e.writer; });
+    });
+    if (all || Clock::now() >= give_up || g_interrupted) break;
+  }
+  struct Recorded {
+    recording::TopicInfo info;
+    const TypeSupport* type;
+    Entity topic, reader;
+  };
+  std::vector<Recorded> recorded;
+  for (const std::string& name : args.positional) {
+    const TypeSupport* type = resolve_type(args, name, seen);
+    if (!type) return 2;
+    bool reliable = true, latched = true, any = false;
+    for (const Endpoint& e : seen)
+      if (e.topic == name && e.writer) {
+        any = true;
+        reliable = reliable && e.reliable;
+        latched = latched && e.transient_local;
+      }
+    if (!any) reliable = latched = false;
+    Recorded r{{name, std::string(type->name), reliable, latched}, type, Entity(), Entity()};
+    r.topic = Entity(dds_create_topic(participant.get(), type->descriptor, name.c_str(), nullptr, nullptr));
+    if (r.topic.get() < 0) {
+      std::cerr << "beckon record: cannot create topic '" << name << "': " << dds_strretcode(r.topic.get()) << "\n";
+      return 2;
+    }
+    QosPtr qos(dds_create_qos());
+    dds_qset_reliability(qos.get(), reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
+    dds_qset_durability(qos.get(), latched ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 10000);  // bursts wait for the writer thread
+    r.reader = Entity(dds_create_reader(participant.get(), r.topic.get(), qos.get(), nullptr));
+    recorded.push_back(std::move(r));
+  }
+  std::ofstream out(output, std::ios::trunc);
+  if (!out) {
+    std::cerr << "beckon record: cannot write '" << output << "'\n";
+    return 2;
+  }
+  std::vector<recording::TopicInfo> infos;
+  for (const Recorded& r : recorded) infos.push_back(r.info);
+  out << recording::header_line(infos) << "\n" << std::flush;
+
+  Entity waitset(dds_create_waitset(participant.get()));
+  std::vector<Entity> conditions;
+  for (const Recorded& r : recorded) {
+    conditions.emplace_back(dds_create_readcondition(r.reader.get(), DDS_ANY_STATE));
+    dds_waitset_attach(waitset.get(), conditions.back().get(), 0);
+  }
+  const auto end = duration ? Clock::now() + std::chrono::duration<double>(*duration) : Clock::time_point::max();
+  long written = 0;
+  while (!g_interrupted && (!count || written < *count) && Clock::now() < end) {
+    dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(50));
+    for (const Recorded& r : recorded) {
+      void* samples[32] = {};
+      dds_sample_info_t infos_[32];
+      const dds_return_t n = dds_take(r.reader.get(), samples, infos_, 32, 32);
+      for (dds_return_t i = 0; i < n && (!count || written < *count); ++i) {
+        if (!infos_[i].valid_data) continue;
+        out << recording::sample_line(infos_[i].source_timestamp, r.info.topic, r.info.type, r.type->to_json(samples[i]))
+            << "\n";
+        ++written;
+      }
+      if (n > 0) dds_return_loan(r.reader.get(), samples, n);
+    }
+    out.flush();
+  }
+  if (!out) {
+    std::cerr << "beckon record: writing '" << output << "' failed\n";
+    return 1;
+  }
+  std::cerr << "beckon record: " << written << " sample(s) to " << output << "\n";
+  return 0;
 }
 
 }  // namespace beckon::cli

@@ -45,6 +45,8 @@ Bus (DDS domain from --domain, default $ROS_DOMAIN_ID or 0)
                          print samples as JSON lines
   pub TOPIC JSON [--type T] [--rate HZ] [--count N]
                          publish a JSON sample
+  record TOPIC... -o FILE [--duration S] [--count N]
+                         write the topics' samples to a recording (replay.file plays it)
 
 Grammars (JSGF)
   grammar expand GRAMMAR [--limit N]
@@ -58,6 +60,12 @@ Evaluation
                          (beckon eval speech --help for all options)
   eval gestures (--train DIR --test DIR | --cross-subject DIR) [--json]
                          classify skeleton clips by DTW (beckon eval gestures --help)
+
+Gestures
+  gesture train --format msr-action3d DIR -o DB
+  gesture train --format recording FILE... --label LABEL -o DB [--append]
+                         make a template database for gesture.dtw (beckon gesture --help)
+  gesture info DB        what a template database holds
 
 Plugins are found in $BECKON_PLUGIN_PATH (colon-separated), <prefix>/lib/beckon/plugins next to
 this executable, and the install prefix. Exit codes: 0 ok, 1 runtime failure, 2 bad input.
@@ -317,6 +325,7 @@ Args parse_args(int argc, char** argv, int first, const std::vector<std::string>
   Args a;
   for (int i = first; i < argc; ++i) {
     std::string s = argv[i];
+    if (s == "-o") s = "--output";  // the one short option (beckon record -o FILE)
     if (s.rfind("--", 0) == 0) {
       std::string value;
       bool has_value = false;
@@ -344,8 +353,20 @@ Args parse_args(int argc, char** argv, int first, const std::vector<std::string>
   return a;
 }
 
-// `beckon eval KIND ...` runs beckon-eval-KIND from this executable's folder with the rest of
-// the arguments.
+// Runs the tool `name` from this executable's folder with argv[first...].
+int exec_tool(const std::string& name, int argc, char** argv, int first) {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path program = self.parent_path() / name;
+  std::vector<char*> args{const_cast<char*>(program.c_str())};
+  for (int i = first; i < argc; ++i) args.push_back(argv[i]);
+  args.push_back(nullptr);
+  ::execv(program.c_str(), args.data());
+  std::cerr << "beckon: cannot run " << program.string() << ": " << std::strerror(errno) << "\n";
+  return 2;
+}
+
+// `beckon eval KIND ...` runs beckon-eval-KIND with the rest of the arguments.
 int exec_evaluator(int argc, char** argv) {
   if (argc < 3 || std::string(argv[2]).rfind('-', 0) == 0) {
     std::cerr << "usage: beckon eval speech --grammar GRAMMAR --labels LABELS.tsv [...]\n";
@@ -356,15 +377,7 @@ int exec_evaluator(int argc, char** argv) {
     std::cerr << "beckon eval: unknown evaluation '" << kind << "' (known: speech, gestures)\n";
     return 2;
   }
-  std::error_code ec;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  const std::filesystem::path program = self.parent_path() / ("beckon-eval-" + kind);
-  std::vector<char*> args{const_cast<char*>(program.c_str())};
-  for (int i = 3; i < argc; ++i) args.push_back(argv[i]);
-  args.push_back(nullptr);
-  ::execv(program.c_str(), args.data());
-  std::cerr << "beckon eval: cannot run " << program.string() << ": " << std::strerror(errno) << "\n";
-  return 2;
+  return exec_tool("beckon-eval-" + kind, argc, argv, 3);
 }
 
 }  // namespace beckon::cli
@@ -379,9 +392,10 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   // Evaluators are separate programs next to this one, so the host does not load decoders.
   if (command == "eval") return exec_evaluator(argc, argv);
+  if (command == "gesture") return exec_tool("beckon-gesture", argc, argv, 2);
   const Args args = parse_args(argc, argv, 2,
                                {"--set", "--duration", "--bus-log", "--log-level", "--type", "--count",
-                                "--timeout", "--rate", "--domain", "--wait", "--clock", "--limit", "--config"});
+                                "--timeout", "--rate", "--domain", "--wait", "--clock", "--limit", "--config", "--output"});
   for (const std::string& e : args.errors) {
     std::cerr << "beckon " << command << ": " << e << "\n";
     return 2;
@@ -395,6 +409,7 @@ int main(int argc, char** argv) {
     if (command == "topics") return cmd_topics(args);
     if (command == "echo") return cmd_echo(args);
     if (command == "pub") return cmd_pub(args);
+    if (command == "record") return cmd_record(args);
     if (command == "grammar") return cmd_grammar(args);
   } catch (const std::exception& e) {
     std::cerr << "beckon " << command << ": " << e.what() << "\n";

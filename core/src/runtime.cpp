@@ -1,4 +1,5 @@
 #include "beckon/host/runtime.hpp"
+#include "beckon/recording.hpp"
 
 #include <unistd.h>
 
@@ -827,11 +828,8 @@ void Runtime::drain_bus_log() {
       if (n <= 0) break;
       for (dds_return_t i = 0; i < n; ++i) {
         if (!infos[i].valid_data) continue;
-        Json line = Json::object();
-        line["t"] = Json(static_cast<long long>(clock_.mode() == ClockMode::replay ? clock_.now_ns() : infos[i].source_timestamp));
-        line["topic"] = Json(lt.name);
-        line["data"] = lt.type->to_json(samples[i]);
-        bus_log_ << line.dump() << "\n";
+        const std::int64_t t = clock_.mode() == ClockMode::replay ? clock_.now_ns() : infos[i].source_timestamp;
+        bus_log_ << recording::sample_line(t, lt.name, std::string(lt.type->name), lt.type->to_json(samples[i])) << "\n";
       }
       dds_return_loan(lt.reader.get(), samples, n);
       if (n < static_cast<dds_return_t>(kBatch)) break;

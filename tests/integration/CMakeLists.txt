@@ -10,7 +10,8 @@ add_executable(beckon_integration_tests
   replay_test.cpp
   conformance_test.cpp
   grammar_cli_test.cpp
-  speech_eval_test.cpp)
+  speech_eval_test.cpp
+  gesture_test.cpp)
 target_include_directories(beckon_integration_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/sdk/include)  # beckon/json.hpp only (header-only); nothing of beckon is linked
@@ -20,7 +21,7 @@ target_compile_definitions(beckon_integration_tests PRIVATE
   BECKON_EXE="$<TARGET_FILE:beckon>"
   BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The tests spawn these; build them first.
-add_dependencies(beckon_integration_tests beckon beckon-eval-speech)
+add_dependencies(beckon_integration_tests beckon beckon-eval-speech beckon-eval-gestures beckon-gesture)
 
 # The bundled plugin libraries: every MODULE target defined under plugins/ (found by walking the
 # directory tree, so a new plugin is covered without editing this file).
@@ -62,6 +63,15 @@ beckon_integration_test(EvalSpeech.ScoresRecordingsAndNamesEveryBadFile 300 spee
 beckon_integration_test(EvalSpeech.BadArgumentsExitTwoWithTheReason 60)
 beckon_integration_test(SpeechDeployment.ASpokenCommandDrivesTheRobot 150 speech)
 
+# gestures: train, eval, skeleton.file -> gesture.dtw, record and replay
+beckon_integration_test(Gestures.TrainInfoAndEvalOnTrainTestFolders 60)
+beckon_integration_test(Gestures.ReplayedClipsAreRecognisedWholeAndByTheRestingPose 120)
+beckon_integration_test(Gestures.AStrangerMovementIsRejectedByDistance 60)
+beckon_integration_test(Gestures.BadClipsAreNamedAndATenMinuteClipIsRejected 300)
+beckon_integration_test(Gestures.TrainRefusesBadInputWithExitTwo 60)
+beckon_integration_test(Record.RecordedSkeletonsReplayAndTrain 120)
+beckon_integration_test(GesturesShared.HeldOutSubjectThroughTheDeployment 300)
+
 # 1. validate and run of bad configs
 beckon_integration_test(Validate.BadConfigReportsEveryErrorWithPosition 30)
 beckon_integration_test(Validate.MissingFileAndYamlSyntaxError 30)
@@ -95,7 +105,7 @@ beckon_integration_test(Bus.RosStringSentenceBecomesIntent 120)
 beckon_integration_test(Conformance.EveryBundledLibraryAndListedTypePasses 300 conformance)
 beckon_integration_test(Conformance.CheckRejectsNonPlugins 30)
 # ... and each bundled type by name, the way a user certifies an installed plugin.
-foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim output.espeak audio.direction)
+foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim output.espeak audio.direction skeleton.file replay.file gesture.dtw gesture.pointing skeleton.openni2)
   add_test(NAME conformance.${type} COMMAND beckon check ${type})
   set_tests_properties(conformance.${type} PROPERTIES
     ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)

@@ -76,3 +76,26 @@ target_compile_definitions(unit_gesture_data PRIVATE BECKON_SHARED_DATA_DIR="${P
   BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}")
 add_test(NAME unit_gesture_data COMMAND unit_gesture_data)
 set_tests_properties(unit_gesture_data PROPERTIES TIMEOUT 120 LABELS unit)
+# gesture.pointing: its geometry library directly, and the plugin on the bus.
+beckon_unit_test(unit_gesture_pointing 170 test_gesture_pointing.cpp)
+target_link_libraries(unit_gesture_pointing PRIVATE gesture_pointing_core)
+add_dependencies(unit_gesture_pointing gesture_pointing)
+# gesture.dtw below the bus: segmentation, the Skeleton bridge, the template database and the
+# recogniser (no DDS entities; the bridge uses the message types).
+add_executable(unit_gesture_recognizer test_gesture_recognizer.cpp)
+set_target_properties(unit_gesture_recognizer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(unit_gesture_recognizer PRIVATE beckon_dtw beckon_host GTest::gtest GTest::gtest_main)
+target_compile_options(unit_gesture_recognizer PRIVATE ${BECKON_WARNINGS})
+target_compile_definitions(unit_gesture_recognizer PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}")
+add_test(NAME unit_gesture_recognizer COMMAND unit_gesture_recognizer)
+set_tests_properties(unit_gesture_recognizer PROPERTIES TIMEOUT 120 LABELS unit)
+# skeleton.openni2: without NiTE2 (wait and error modes), and its tracking path against a stand-in
+# for NiTE2 + OpenNI2 (tests/unit/fake_nite2.cpp, test-only, outside the folders the host scans).
+add_library(fake_nite2 SHARED fake_nite2.cpp)
+target_compile_options(fake_nite2 PRIVATE ${BECKON_WARNINGS})
+target_link_libraries(fake_nite2 PRIVATE Threads::Threads)
+set_target_properties(fake_nite2 PROPERTIES CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+beckon_unit_test(unit_skeleton_openni2 171 test_skeleton_openni2.cpp)
+add_dependencies(unit_skeleton_openni2 skeleton_openni2 fake_nite2)
+target_compile_definitions(unit_skeleton_openni2 PRIVATE BECKON_FAKE_NITE2="$<TARGET_FILE:fake_nite2>")

@@ -1,11 +1,11 @@
-#include "plot.hpp"
+#include "confusion_plot.hpp"
 
 #include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-namespace beckon::speech {
+namespace beckon::eval {
 
 void write_confusion_png(const std::string& file, const std::string& title, const std::vector<std::string>& rows,
                          const std::vector<std::string>& cols, const std::vector<std::vector<int>>& counts) {
@@ -45,4 +45,4 @@ void write_confusion_png(const std::string& file, const std::string& title, cons
   if (!cv::imwrite(file, image)) throw std::runtime_error("cannot write the plot " + file);
 }
 
-}  // namespace beckon::speech
+}  // namespace beckon::eval

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "beckon/json.hpp"
+#include "confusion_plot.hpp"
 #include "dtw.hpp"
 #include "features.hpp"
 #include "msr_action3d.hpp"
@@ -23,18 +24,20 @@ namespace {
 
 constexpr const char* kUsage =
     R"(usage: beckon eval gestures (--train DIR --test DIR | --cross-subject DIR) [--format msr-action3d]
-                            [--json] [--band B] [--features hands|hands-elbows|arms|body]
+                            [--json] [--plot PNG] [--band B] [--features hands|hands-elbows|arms|body]
                             [--origin spine|shoulder-centre|hip-centre|head] [--no-center]
                             [--velocity W] [--actions FILE]
 Classifies every test clip by its nearest training template under DTW (gesture.dtw's exact
 search) and prints n, correct, accuracy, per-class accuracy, the confusion matrix and the
 classification time per clip (p50, p95). --cross-subject: leave one subject out in turn.
 --actions FILE: only the actions listed in an ActionSet file (its lines start with aAA_).
+--plot PNG: the confusion matrix as a picture. Labels are the actions' names (high_arm_wave, ...).
 Exit codes: 0 done, 2 bad input (unreadable folder or clip, no clips).
 )";
 
 struct Labelled {
   std::string label;
+  int action;  // for the order of rows: the dataset's numbering
   int subject;
   Sequence sequence;
 };
@@ -50,9 +53,7 @@ std::vector<Labelled> load(const fs::path& dir, const FeatureOptions& f, const s
   for (const fs::path& file : files) {
     try {
       const MsrClip clip = read_msr_clip(file);
-      char label[8];
-      std::snprintf(label, sizeof label, "a%02d", clip.action);
-      out.push_back({label, clip.subject, features(clip.frames, f)});
+      out.push_back({msr_action_name(clip.action), clip.action, clip.subject, features(clip.frames, f)});
     } catch (const SkeletonFileError& e) {
       // One broken recording does not end the evaluation: named, and left out.
       std::cerr << "beckon eval gestures: skipped " << file.string() << ": " << e.what() << "\n";
@@ -69,7 +70,7 @@ double percentile(std::vector<double> v, double p) {
 }
 
 int run(int argc, char** argv) {
-  std::string train, test, cross, format = "msr-action3d", actions_file;
+  std::string train, test, cross, format = "msr-action3d", actions_file, plot_path;
   bool json = false;
   int band = -1;
   FeatureOptions f;
@@ -85,6 +86,7 @@ int run(int argc, char** argv) {
     else if (a == "--format") format = value();
     else if (a == "--band") band = std::stoi(value());
     else if (a == "--actions") actions_file = value();
+    else if (a == "--plot") plot_path = value();
     else if (a == "--velocity") f.velocity_weight = std::stof(value());
     else if (a == "--no-center") f.center = false;
     else if (a == "--origin") {
@@ -169,23 +171,47 @@ int run(int argc, char** argv) {
   Json classes = Json::object();
   for (const auto& [label, pc] : per_class) classes[label] = Json(static_cast<double>(pc.first) / pc.second);
   report["per_class_accuracy"] = std::move(classes);
+  // Rows and columns in the dataset's order (action number), not alphabetically.
+  std::map<std::string, int> order;
+  for (const auto& fold : folds)
+    for (const auto& part : {fold.first, fold.second})
+      for (const Labelled& l : part) order[l.label] = l.action;
+  std::vector<std::string> labels;
+  for (const auto& [label, pc] : per_class) labels.push_back(label);
+  std::sort(labels.begin(), labels.end(), [&](const std::string& a, const std::string& b) { return order[a] < order[b]; });
+  Json matrix = Json::object();
+  std::vector<std::vector<int>> counts(labels.size(), std::vector<int>(labels.size(), 0));
+  for (std::size_t r = 0; r < labels.size(); ++r) {
+    Json row = Json::object();
+    for (std::size_t c = 0; c < labels.size(); ++c)
+      if (const auto it = confusion.find({labels[r], labels[c]}); it != confusion.end()) {
+        row[labels[c]] = Json(static_cast<std::int64_t>(it->second));
+        counts[r][c] = it->second;
+      }
+    matrix[labels[r]] = std::move(row);
+  }
+  report["confusion"] = std::move(matrix);
+  if (!plot_path.empty()) {
+    char title[160];
+    std::snprintf(title, sizeof title, "%s: accuracy %.1f%% (n=%d, %zu fold(s))",
+                  cross.empty() ? "train/test" : "leave one subject out", 100.0 * correct / n, n, folds.size());
+    beckon::eval::write_confusion_png(plot_path, title, labels, labels, counts);
+  }
   if (json) {
     std::cout << report.dump() << "\n";
     return 0;
   }
   std::printf("n %d, correct %d, accuracy %.1f %% (%zu fold(s))\n", n, correct, 100.0 * correct / n, folds.size());
   std::printf("classification per clip: p50 %.0f us, p95 %.0f us\n", percentile(times_us, 0.5), percentile(times_us, 0.95));
-  std::printf("per class:");
-  for (const auto& [label, pc] : per_class) std::printf(" %s %.0f%%", label.c_str(), 100.0 * pc.first / pc.second);
-  std::printf("\nconfusion (rows expected, columns recognised):\n     ");
-  for (const auto& [label, pc] : per_class) std::printf(" %3.3s", label.c_str() + 1);
-  std::printf("\n");
-  for (const auto& [row, pr] : per_class) {
-    std::printf("%s ", row.c_str());
-    for (const auto& [col, pcol] : per_class) {
-      const auto it = confusion.find({row, col});
-      std::printf(" %3d", it == confusion.end() ? 0 : it->second);
-    }
+  std::printf("per class:\n");
+  for (const std::string& label : labels) {
+    const auto& pc = per_class[label];
+    std::printf("  %-20s %3.0f %% of %d\n", label.c_str(), 100.0 * pc.first / pc.second, pc.second);
+  }
+  std::printf("confusion (rows expected, columns recognised, in the order above):\n");
+  for (std::size_t r = 0; r < labels.size(); ++r) {
+    std::printf("  %-20.20s", labels[r].c_str());
+    for (std::size_t c = 0; c < labels.size(); ++c) std::printf(" %2d", counts[r][c]);
     std::printf("\n");
   }
   return 0;

@@ -8,6 +8,18 @@
 
 namespace beckon::gesture {
 
+std::string msr_action_name(int action) {
+  static const char* const names[] = {
+      "high_arm_wave", "horizontal_arm_wave", "hammer",   "hand_catch",   "forward_punch",
+      "high_throw",    "draw_x",              "draw_tick", "draw_circle", "hand_clap",
+      "two_hand_wave", "side_boxing",         "bend",     "forward_kick", "side_kick",
+      "jogging",       "tennis_swing",        "tennis_serve", "golf_swing", "pick_up_and_throw"};
+  if (action >= 1 && action <= 20) return names[action - 1];
+  char text[16];
+  std::snprintf(text, sizeof text, "a%02d", action);
+  return text;
+}
+
 std::optional<MsrClip> parse_msr_name(const std::filesystem::path& file) {
   MsrClip clip;
   char tail[32] = {};

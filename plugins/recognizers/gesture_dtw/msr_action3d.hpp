@@ -36,6 +36,10 @@ struct MsrClip {
   std::vector<SkeletonFrame> frames;
 };
 
+// The dataset's action names (Li, Zhang and Liu, CVPR workshops 2010), 1..20, in snake case:
+// 1 high_arm_wave ... 20 pick_up_and_throw. "a07" style for numbers outside 1..20.
+std::string msr_action_name(int action);
+
 // Label parts of a file name, nullopt when it is not aAA_sSS_eEE_skeleton3D.txt.
 std::optional<MsrClip> parse_msr_name(const std::filesystem::path& file);
 // Reads a clip; throws SkeletonFileError naming the file and line for a truncated or malformed

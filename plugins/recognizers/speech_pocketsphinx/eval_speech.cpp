@@ -16,7 +16,7 @@
 #include "beckon/audio.hpp"
 #include "beckon/grammar.hpp"
 #include "beckon/json.hpp"
-#include "plot.hpp"
+#include "confusion_plot.hpp"
 #include "recognizer.hpp"
 #include "stream.hpp"
 
@@ -316,7 +316,7 @@ int run(int argc, char** argv) {
     std::snprintf(title, sizeof title, "%s: accuracy %.1f%%, false accepts %d, false rejects %d (n=%d)",
                   fs::path(labels_path).parent_path().filename().c_str(), 100.0 * correct / n, false_accepts,
                   false_rejects, static_cast<int>(items.size()));
-    speech::write_confusion_png(plot_path, title, rows, cols, counts);
+    beckon::eval::write_confusion_png(plot_path, title, rows, cols, counts);
   }
 
   if (json) {

@@ -70,6 +70,13 @@ BECKON_MSG_TRAITS(beckon_msg_HandZones, "beckon::msg::HandZones");
 BECKON_MSG_TRAITS(beckon_msg_Ping, "beckon::msg::Ping");
 #undef BECKON_MSG_TRAITS
 
+// The JSON codec and finiteness check of a bus type known at compile time.
+template <class T>
+const TypeSupport& type_support_of() {
+  static const TypeSupport* support = find_type(MsgTraits<T>::name);
+  return *support;
+}
+
 // Owns one sample and frees what its strings and sequences allocated. Move-only.
 template <class T>
 class Sample {

@@ -292,6 +292,30 @@ class Plugin {
     subscriptions_.push_back(std::move(sub));
   }
 
+  // A writer whose topic and type are known only at run time (replaying a recording of any
+  // topics). QoS as the host gives declared ports of the class (reliable unless sensor, latched
+  // for state, commands expire after 1 s), optionally latched. Prefer publisher<T>(): a port
+  // that info() declares can be remapped in configs and is checked by `beckon check`.
+  dds_entity_t dynamic_writer(const TypeSupport& type, const std::string& topic_name, Qos qos_class,
+                              bool latched = false) {
+    const dds_entity_t topic = dds_create_topic(host_.participant, type.descriptor, topic_name.c_str(), nullptr, nullptr);
+    if (topic < 0)
+      throw std::runtime_error("cannot create topic '" + topic_name + "' of type " + std::string(type.name) + ": " +
+                               dds_strretcode(topic));
+    topics_.push_back(topic);
+    dds_qos_t* q = dds_create_qos();
+    const bool reliable = qos_class != Qos::sensor;
+    dds_qset_reliability(q, reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
+    dds_qset_durability(q, latched || qos_class == Qos::state ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos_class == Qos::command ? 10 : qos_class == Qos::sensor ? 5 : 1);
+    if (qos_class == Qos::command) dds_qset_lifespan(q, DDS_SECS(1));
+    const dds_entity_t writer = dds_create_writer(host_.participant, topic, q, nullptr);
+    dds_delete_qos(q);
+    if (writer < 0) throw std::runtime_error("cannot create a writer for topic '" + topic_name + "'");
+    writers_.push_back(writer);
+    return writer;
+  }
+
   // --- time --------------------------------------------------------------------------------
   std::int64_t now_ns() const { return host_.now_ns(host_.ctx); }
   double now_s() const { return static_cast<double>(now_ns()) * 1e-9; }

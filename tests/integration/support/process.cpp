@@ -67,6 +67,7 @@ TempDir::~TempDir() {
 
 fs::path TempDir::write(const std::string& name, const std::string& text) const {
   const fs::path p = path_ / name;
+  fs::create_directories(p.parent_path());  // "clips/a.txt" makes clips/
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
   out << text;
   if (!out) throw std::runtime_error("cannot write " + p.string());

@@ -1,0 +1,1 @@
+beckon_add_plugin(replay_file SOURCES replay_file.cpp)

@@ -1,0 +1,313 @@
+// skeleton.openni2 in-process. Without NiTE2 (never installed here, and there is no camera): with
+// missing_device: error configure fails naming libNiTE2.so; with wait the instance comes up, says
+// so once, publishes nothing and goes down cleanly. The tracking path runs against a stand-in for
+// NiTE2 and OpenNI2 (plugins/sensors/skeleton_openni2/fake_nite2.cpp: two people, one of whom
+// becomes tracked), which checks the plugin's side of the binding: what it calls in which order,
+// that it releases everything, and the joints it publishes. Real NiTE2 stays untested.
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "beckon/host/runtime.hpp"
+#include "beckon/skeleton.hpp"
+#include "test_util.hpp"
+
+#ifndef BECKON_FAKE_NITE2
+#error "BECKON_FAKE_NITE2 must name the stand-in library"
+#endif
+
+namespace beckon::test {
+namespace {
+
+using std::chrono::milliseconds;
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+std::size_t occurrences(const std::string& text, const std::string& part) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+bool nite2_installed() {
+  void* handle = dlopen("libNiTE2.so", RTLD_LAZY | RTLD_LOCAL);
+  if (handle) dlclose(handle);
+  return handle != nullptr;
+}
+
+// std::cerr into a string while it lives: the host logs warnings and errors there (under its log
+// mutex, so the plugin's thread may write while this lives; read it once the runtime stopped).
+class CaptureStderr {
+ public:
+  CaptureStderr() : old_(std::cerr.rdbuf(text_.rdbuf())) {}
+  ~CaptureStderr() { std::cerr.rdbuf(old_); }
+  CaptureStderr(const CaptureStderr&) = delete;
+  CaptureStderr& operator=(const CaptureStderr&) = delete;
+  std::string text() const { return text_.str(); }
+
+ private:
+  std::ostringstream text_;
+  std::streambuf* old_;
+};
+
+// The stand-in's controls and counters.
+class Fake {
+ public:
+  Fake() : handle_(dlopen(BECKON_FAKE_NITE2, RTLD_NOW | RTLD_LOCAL)) {
+    if (!handle_) return;
+    set_devices_ = reinterpret_cast<void (*)(int)>(dlsym(handle_, "fake_nite2_set_devices"));
+    reset_ = reinterpret_cast<void (*)()>(dlsym(handle_, "fake_nite2_reset"));
+    stat_ = reinterpret_cast<long long (*)(const char*)>(dlsym(handle_, "fake_nite2_stat"));
+  }
+  ~Fake() {
+    if (handle_) dlclose(handle_);
+  }
+  Fake(const Fake&) = delete;
+  Fake& operator=(const Fake&) = delete;
+  bool ok() const { return set_devices_ && reset_ && stat_; }
+  void set_devices(int n) const { set_devices_(n); }
+  void reset() const { reset_(); }
+  long long stat(const char* key) const { return stat_(key); }
+
+  // Everything the plugin started it stopped again, and it never misused the API.
+  void expect_all_released() const {
+    EXPECT_EQ(stat("bad_calls"), 0);
+    EXPECT_EQ(stat("trackers_open"), 0);
+    EXPECT_EQ(stat("frames_out"), 0);
+    EXPECT_EQ(stat("device_lists_out"), 0);
+    EXPECT_EQ(stat("oni_init"), stat("oni_shutdown"));
+    EXPECT_EQ(stat("nite_init"), stat("nite_shutdown"));
+    EXPECT_EQ(stat("callbacks_registered"), stat("callbacks_unregistered"));
+  }
+
+ private:
+  void* handle_;
+  void (*set_devices_)(int) = nullptr;
+  void (*reset_)() = nullptr;
+  long long (*stat_)(const char*) = nullptr;
+};
+
+struct Seen {
+  std::string body_id;
+  std::uint64_t frame_index;
+  std::string frame_id;
+  std::string source;
+  std::vector<std::string> names;
+  std::map<std::string, skeleton::JointValue> joints;
+};
+
+class SkeletonOpenNi2 : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fake_.ok()) << BECKON_FAKE_NITE2 << ": " << dlerror();
+    fake_.reset();
+    try {
+      registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / "libbeckon_skeleton_openni2.so");
+    } catch (const std::exception& e) {
+      FAIL() << "cannot load skeleton.openni2: " << e.what();
+    }
+  }
+  void TearDown() override {
+    if (rt_) rt_->stop();
+  }
+
+  // Parameters that make the plugin load the stand-in for both libraries.
+  static std::string faked(const std::string& more = {}) {
+    return "{nite_library: '" + std::string(BECKON_FAKE_NITE2) + "', openni_library: '" +
+           std::string(BECKON_FAKE_NITE2) + "'" + (more.empty() ? "" : ", " + more) + "}";
+  }
+
+  // A realtime deployment of one skeleton.openni2; its Skeletons reach reader_ without loss.
+  void make(const std::string& params_yaml) {
+    const auto file = dir_.write(
+        "d.yaml", "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) + "\nclock: realtime\nqos:\n  " +
+                      topic_ + ": {reliability: reliable, depth: 1000}\ninstances:\n  - name: " + instance_ +
+                      "\n    plugin: skeleton.openni2\n    params: " + params_yaml + "\n    remap: {skeleton: " +
+                      topic_ + "}\n");
+    host::Runtime::Options o;
+    o.log_level = BECKON_LOG_ERROR;
+    o.publish_health = false;
+    rt_ = std::make_unique<host::Runtime>(host::load_deployment(file, registry_), o);
+    const host::QosPtr q = host::make_qos(BECKON_QOS_SENSOR);
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+    reader_ = std::make_unique<TestReader<beckon_msg_Skeleton>>(rt_->participant(), topic_, q.get());
+    ASSERT_TRUE(reader_->ok());
+  }
+
+  void drain() {
+    reader_->take([&](const beckon_msg_Skeleton& s) {
+      Seen seen{std::string(str(s.body_id)), s.frame_index, std::string(str(s.header.frame_id_)),
+                std::string(str(s.source)), {}, {}};
+      for (std::uint32_t i = 0; i < s.joints._length; ++i) {
+        const std::string name(str(s.joints._buffer[i].name));
+        seen.names.push_back(name);
+        seen.joints[name] = skeleton::joint(s, name);
+      }
+      seen_.push_back(std::move(seen));
+    });
+  }
+  bool wait_for(std::size_t n) {
+    return wait_until([&] {
+      drain();
+      return seen_.size() >= n;
+    });
+  }
+
+  // The configure error of a deployment that must not start.
+  std::string start_error(const std::string& params_yaml) {
+    make(params_yaml);
+    EXPECT_FALSE(rt_->start()) << params_yaml << " started";
+    const std::string error = rt_->status().front().error;
+    rt_->stop();
+    rt_.reset();
+    return error;
+  }
+
+  host::InstanceStatus status() const { return rt_->status().front(); }
+
+  Fake fake_;
+  host::Registry registry_;
+  TempDir dir_;
+  const std::string instance_ = "kinect_" + std::to_string(getpid());
+  const std::string topic_ = unique_topic("skeleton");
+  std::unique_ptr<host::Runtime> rt_;
+  std::unique_ptr<TestReader<beckon_msg_Skeleton>> reader_;
+  std::vector<Seen> seen_;
+};
+
+TEST_F(SkeletonOpenNi2, WithoutNiTE2ErrorModeFailsConfigureNamingTheLibrary) {
+  if (nite2_installed()) GTEST_SKIP() << "libNiTE2.so is installed here";
+  const std::string error = start_error("{missing_device: error}");
+  EXPECT_TRUE(contains(error, "configure failed")) << error;
+  EXPECT_TRUE(contains(error, "skeleton.openni2: libNiTE2.so not found (NiTE2 ")) << error;
+  EXPECT_TRUE(contains(error, "nite_library")) << error;  // says how to point at it
+}
+
+TEST_F(SkeletonOpenNi2, WithoutNiTE2WaitModeRunsLogsOncePublishesNothing) {
+  if (nite2_installed()) GTEST_SKIP() << "libNiTE2.so is installed here";
+  CaptureStderr err;
+  make("{retry: 0.1}");
+  ASSERT_TRUE(rt_->start()) << status().error;
+  std::this_thread::sleep_for(milliseconds(800));  // about 7 retries
+  drain();
+  EXPECT_TRUE(seen_.empty());
+  EXPECT_EQ(status().state, host::State::active);
+  EXPECT_TRUE(status().error.empty()) << status().error;
+  // Deactivate returns at once although the thread sleeps between retries.
+  const auto before = std::chrono::steady_clock::now();
+  ASSERT_EQ(rt_->transition(instance_, host::Transition::deactivate), host::Outcome::success);
+  EXPECT_LT(std::chrono::steady_clock::now() - before, milliseconds(300));
+  ASSERT_EQ(rt_->transition(instance_, host::Transition::cleanup), host::Outcome::success);
+  EXPECT_EQ(status().state, host::State::unconfigured);
+  rt_->stop();
+  const std::string log = err.text();
+  EXPECT_EQ(occurrences(log, "libNiTE2.so not found"), 1u) << log;
+  EXPECT_TRUE(contains(log, "retrying every 0.1 s (missing_device: wait)")) << log;
+}
+
+TEST_F(SkeletonOpenNi2, NoDeviceInErrorModeFailsConfigureAndReleasesOpenNI2) {
+  fake_.set_devices(0);
+  const std::string error = start_error(faked("missing_device: error"));
+  EXPECT_TRUE(contains(error, "skeleton.openni2: no OpenNI2 device (plug in the camera")) << error;
+  EXPECT_GE(fake_.stat("oni_init"), 1);
+  EXPECT_EQ(fake_.stat("nite_init"), 0);  // NiTE2 is not started without a device
+  fake_.expect_all_released();
+}
+
+TEST_F(SkeletonOpenNi2, TracksNewUsersAndPublishesTrackedOnesInTheSensorFrame) {
+  make(faked());
+  ASSERT_TRUE(rt_->start()) << status().error;
+  ASSERT_TRUE(wait_for(10)) << seen_.size() << " skeletons";
+  // Both users were asked for, once; only user 3 ever gets tracked.
+  EXPECT_EQ(fake_.stat("start_tracking_3"), 1);
+  EXPECT_EQ(fake_.stat("start_tracking_5"), 1);
+  const std::vector<std::string> names = {"head",      "neck",        "left_shoulder", "right_shoulder", "left_elbow",
+                                          "right_elbow", "left_hand", "right_hand",    "spine",          "left_hip",
+                                          "right_hip", "left_knee",   "right_knee",    "left_foot",      "right_foot",
+                                          "hip_center"};
+  for (std::size_t i = 0; i < seen_.size(); ++i) {
+    const Seen& s = seen_[i];
+    EXPECT_EQ(s.body_id, "nite3");
+    EXPECT_EQ(s.frame_index, i);
+    EXPECT_EQ(s.frame_id, "openni2_depth");
+    EXPECT_EQ(s.source, instance_);
+    EXPECT_EQ(s.names, names);
+  }
+  // Joint j of the stand-in is at NiTE (100 + 10 j, 1000 - 50 j, 2000 + 20 j) mm: x right, y up,
+  // z away. In the sensor frame: x ahead = z, y left = -x, z up = y, metres.
+  const Seen& s = seen_.front();
+  for (int j = 0; j < 15; ++j) {
+    const skeleton::JointValue& v = s.joints.at(names[static_cast<std::size_t>(j)]);
+    EXPECT_NEAR(v.x, (2000 + 20 * j) / 1000.0, 1e-6) << names[static_cast<std::size_t>(j)];
+    EXPECT_NEAR(v.y, -(100 + 10 * j) / 1000.0, 1e-6) << names[static_cast<std::size_t>(j)];
+    EXPECT_NEAR(v.z, (1000 - 50 * j) / 1000.0, 1e-6) << names[static_cast<std::size_t>(j)];
+    EXPECT_DOUBLE_EQ(v.confidence, j % 2 ? 0.5 : 1.0) << names[static_cast<std::size_t>(j)];
+  }
+  const skeleton::JointValue& hips = s.joints.at("hip_center");  // between left (9) and right (10)
+  EXPECT_NEAR(hips.x, (2180 + 2200) / 2000.0, 1e-6);
+  EXPECT_NEAR(hips.y, -(190 + 200) / 2000.0, 1e-6);
+  EXPECT_NEAR(hips.z, (550 + 500) / 2000.0, 1e-6);
+  EXPECT_DOUBLE_EQ(hips.confidence, 0.5);  // the smaller of the two
+
+  // Deactivated, nothing more; activated again, frame_index counts on.
+  ASSERT_EQ(rt_->transition(instance_, host::Transition::deactivate), host::Outcome::success);
+  std::this_thread::sleep_for(milliseconds(100));
+  drain();
+  const std::size_t at_stop = seen_.size();
+  std::this_thread::sleep_for(milliseconds(200));
+  drain();
+  EXPECT_EQ(seen_.size(), at_stop);
+  ASSERT_EQ(rt_->transition(instance_, host::Transition::activate), host::Outcome::success);
+  ASSERT_TRUE(wait_for(at_stop + 3));
+  for (std::size_t i = 0; i < seen_.size(); ++i) EXPECT_EQ(seen_[i].frame_index, i);
+  EXPECT_EQ(fake_.stat("trackers_made"), 1);  // the tracker stays up from configure to cleanup
+
+  ASSERT_EQ(rt_->transition(instance_, host::Transition::deactivate), host::Outcome::success);
+  ASSERT_EQ(rt_->transition(instance_, host::Transition::cleanup), host::Outcome::success);
+  EXPECT_EQ(fake_.stat("nite_shutdown"), 1);
+  fake_.expect_all_released();
+}
+
+TEST_F(SkeletonOpenNi2, WaitModeStartsOnceTheCameraIsPluggedIn) {
+  fake_.set_devices(0);
+  CaptureStderr err;
+  make(faked("retry: 0.1, body_prefix: body, frame_id: xtion"));
+  ASSERT_TRUE(rt_->start()) << status().error;
+  std::this_thread::sleep_for(milliseconds(500));
+  drain();
+  EXPECT_TRUE(seen_.empty());
+  EXPECT_GE(fake_.stat("oni_init"), 3);  // retried
+  fake_.set_devices(1);
+  ASSERT_TRUE(wait_for(3)) << seen_.size() << " skeletons";
+  EXPECT_EQ(seen_.front().body_id, "body3");
+  EXPECT_EQ(seen_.front().frame_id, "xtion");
+  EXPECT_EQ(status().state, host::State::active);
+  rt_->stop();
+  fake_.expect_all_released();
+  const std::string log = err.text();
+  EXPECT_EQ(occurrences(log, "no OpenNI2 device"), 1u) << log;
+}
+
+TEST_F(SkeletonOpenNi2, MirroredStreamFlipsTheLateralAxis) {
+  make(faked("mirrored: true"));
+  ASSERT_TRUE(rt_->start()) << status().error;
+  ASSERT_TRUE(wait_for(1));
+  const skeleton::JointValue head = seen_.front().joints.at("head");
+  EXPECT_NEAR(head.x, 2.0, 1e-6);
+  EXPECT_NEAR(head.y, 0.1, 1e-6);  // NiTE x = +100 mm points to the sensor's left when mirrored
+  EXPECT_NEAR(head.z, 1.0, 1e-6);
+  rt_->stop();
+  fake_.expect_all_released();
+}
+
+}  // namespace
+}  // namespace beckon::test
