@@ -17,6 +17,7 @@
 #include "features.hpp"
 #include "pointing.hpp"
 #include "segmenter.hpp"
+#include "skeleton_body.hpp"
 #include "skeleton_bridge.hpp"
 
 namespace {
@@ -65,16 +66,6 @@ const std::vector<beckon::Sample<beckon_msg_Skeleton>>& stream() {
   return s;
 }
 
-pt::Body body_of(const beckon_msg_Skeleton& s) {
-  pt::Body body;
-  body.time_ns = beckon::stamp_ns(s.header);
-  for (std::uint32_t i = 0; i < s.joints._length; ++i) {
-    const beckon_msg_Joint& j = s.joints._buffer[i];
-    body.set(beckon::str(j.name), {j.position.x_, j.position.y_, j.position.z_, j.confidence});
-  }
-  return body;
-}
-
 // Baseline: the joints copied out of the sample, nothing computed.
 void BM_CopyJoints(benchmark::State& state) {
   const auto& s = stream();
@@ -108,7 +99,7 @@ void BM_FramePipeline(benchmark::State& state) {
       benchmark::DoNotOptimize(features(seg.frames, features_options));
       ++segments;
     }
-    pt::Body body = body_of(m);
+    pt::Body body = pt::body_of(m);
     body.time_ns = t;
     benchmark::DoNotOptimize(tracker.update(body));
     if (++i == s.size()) {  // play the stream again, later in time

@@ -99,6 +99,20 @@ const TypeSupport* resolve_type(const Args& args, const std::string& topic, cons
   return t;
 }
 
+// What a reader must ask for to match every writer of the topic: reliable and latched only when
+// every writer is (best effort and volatile when nobody writes yet).
+std::pair<bool, bool> offered_qos(const std::vector<Endpoint>& seen, const std::string& topic) {
+  bool reliable = true, latched = true, any = false;
+  for (const Endpoint& e : seen)
+    if (e.topic == topic && e.writer) {
+      any = true;
+      reliable = reliable && e.reliable;
+      latched = latched && e.transient_local;
+    }
+  if (!any) return {false, false};
+  return {reliable, latched};
+}
+
 Entity make_participant(const Args& args) {
   const auto domain = domain_of(args);
   if (!domain) return Entity();
@@ -165,15 +179,7 @@ int cmd_echo(const Args& args) {
   const auto seen = args.has("--type") ? std::vector<Endpoint>{} : discover(participant.get(), timeout.value_or(3.0), topic_name);
   const TypeSupport* type = resolve_type(args, topic_name, seen);
   if (!type) return 2;
-  // Match what the writers offer: reliable and latched readers only when every writer is.
-  bool reliable = true, latched = true, any = false;
-  for (const Endpoint& e : seen)
-    if (e.topic == topic_name && e.writer) {
-      any = true;
-      reliable = reliable && e.reliable;
-      latched = latched && e.transient_local;
-    }
-  if (!any) reliable = latched = false;
+  const auto [reliable, latched] = offered_qos(seen, topic_name);
   Entity topic(dds_create_topic(participant.get(), type->descriptor, topic_name.c_str(), nullptr, nullptr));
   if (topic.get() < 0) {
     std::cerr << "beckon echo: cannot create topic '" << topic_name << "': " << dds_strretcode(topic.get()) << "\n";
@@ -344,14 +350,7 @@ int cmd_record(const Args& args) {
   for (const std::string& name : args.positional) {
     const TypeSupport* type = resolve_type(args, name, seen);
     if (!type) return 2;
-    bool reliable = true, latched = true, any = false;
-    for (const Endpoint& e : seen)
-      if (e.topic == name && e.writer) {
-        any = true;
-        reliable = reliable && e.reliable;
-        latched = latched && e.transient_local;
-      }
-    if (!any) reliable = latched = false;
+    const auto [reliable, latched] = offered_qos(seen, name);
     Recorded r{{name, std::string(type->name), reliable, latched}, type, Entity(), Entity()};
     r.topic = Entity(dds_create_topic(participant.get(), type->descriptor, name.c_str(), nullptr, nullptr));
     if (r.topic.get() < 0) {

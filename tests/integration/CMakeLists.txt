@@ -69,7 +69,7 @@ beckon_integration_test(Gestures.ReplayedClipsAreRecognisedWholeAndByTheRestingP
 beckon_integration_test(Gestures.AStrangerMovementIsRejectedByDistance 60)
 beckon_integration_test(Gestures.BadClipsAreNamedAndATenMinuteClipIsRejected 300)
 beckon_integration_test(Gestures.TrainRefusesBadInputWithExitTwo 60)
-beckon_integration_test(Record.RecordedSkeletonsReplayAndTrain 120)
+beckon_integration_test(Record.RecordedSkeletonsReplayAndTrain 150)
 beckon_integration_test(GesturesShared.HeldOutSubjectThroughTheDeployment 300)
 
 # 1. validate and run of bad configs

@@ -260,10 +260,12 @@ TEST(Record, RecordedSkeletonsReplayAndTrain) {
   const std::string domain = std::to_string(kDomainRecord);
   const fs::path recording = dir / "me.jsonl";
   Process record(beckon_argv({"record", "humans/bodies/skeleton", "--type", "beckon::msg::Skeleton", "-o",
-                              recording.string(), "--count", "52", "--domain", domain}),
+                              recording.string(), "--duration", "9", "--domain", domain}),
                  dir.path());
-  // A live source: skeleton.file in real time on the same domain, one clip of 52 frames (a third of a second at rest on either side).
-  const fs::path clip = dir.write("clip/a01_s01_e01_skeleton3D.txt", clip_text(Move::right_side, 32, 120, 10));
+  // A live source: skeleton.file in real time on the same domain, one clip of 92 frames (a second
+  // at rest on either side, so a late match of the recorder's reader still leaves rest before the
+  // gesture), then a second of the last frame held; the recorder listens for 9 s.
+  const fs::path clip = dir.write("clip/a01_s01_e01_skeleton3D.txt", clip_text(Move::right_side, 32, 120, 30));
   const fs::path live = dir.write("live.yaml", "beckon: 1\nname: live\ndomain: " + domain +
                                                    "\nlinger: 0.5\ninstances:\n  - name: cam\n    plugin: "
                                                    "skeleton.file\n    params: {input: " + clip.string() +
@@ -271,13 +273,13 @@ TEST(Record, RecordedSkeletonsReplayAndTrain) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // discovery
   const RunResult source = beckon({"run", live.string()}, dir, 60);
   ASSERT_EQ(source.exit.code, 0) << source.description;
-  const auto recorded = record.wait(20);
+  const auto recorded = record.wait(30);
   ASSERT_TRUE(recorded && recorded->code == 0) << record.describe();
   std::ifstream in(recording);
   std::stringstream text;
   text << in.rdbuf();
   const std::vector<Json> lines = json_lines(text.str());
-  ASSERT_EQ(lines.size(), 53u) << text.str().substr(0, 500);  // header + 52 samples
+  ASSERT_GE(lines.size(), 1u + 70u) << text.str().substr(0, 500);  // header + most of 92 + 30 samples
   EXPECT_EQ(string_at(lines[0], "format"), "beckon-recording");
   EXPECT_EQ(string_at(lines[1], "type"), "beckon::msg::Skeleton");
 
@@ -313,7 +315,7 @@ TEST(Record, RecordedSkeletonsReplayAndTrain) {
     }
     if (string_at(line, "topic") == "humans/bodies/gesture") gestures.push_back(line.at("data"));
   }
-  EXPECT_EQ(replayed, 52);
+  EXPECT_EQ(replayed, static_cast<int>(lines.size()) - 1);
   ASSERT_EQ(gestures.size(), 1u) << played.out << played.err;
   EXPECT_EQ(gestures[0].at("label").as_string(), "my_wave") << gestures[0].dump();
 }

@@ -57,24 +57,6 @@ std::set<int> actions_of(const std::string& file) {
   return actions;
 }
 
-// Skeleton frames of a recording with their times.
-std::vector<std::pair<SkeletonFrame, std::int64_t>> recorded_frames(const fs::path& file) {
-  beckon::recording::Reader reader(file);
-  std::vector<std::pair<SkeletonFrame, std::int64_t>> out;
-  while (const auto s = reader.next()) {
-    if (s->type != beckon::MsgTraits<beckon_msg_Skeleton>::name) continue;
-    beckon::Sample<beckon_msg_Skeleton> msg;
-    try {
-      beckon::type_support_of<beckon_msg_Skeleton>().from_json(s->data, msg.get());
-    } catch (const beckon::JsonError& e) {
-      throw std::invalid_argument(file.string() + ":" + std::to_string(s->line) + ": " + e.what());
-    }
-    out.emplace_back(frame_of(*msg), s->t_ns);
-  }
-  if (out.empty()) throw std::invalid_argument(file.string() + ": no Skeleton samples in the recording");
-  return out;
-}
-
 std::string now_text() {
   const std::time_t t = std::time(nullptr);
   char buf[32];
@@ -144,7 +126,7 @@ int train(int argc, char** argv) {
   } else if (format == "recording") {
     if (label.empty()) throw std::invalid_argument("--format recording needs --label LABEL");
     for (const std::string& input : inputs) {
-      const auto frames = recorded_frames(input);
+      const auto frames = recorded_skeletons(input);
       std::vector<std::vector<SkeletonFrame>> clips;
       if (whole) {
         clips.emplace_back();

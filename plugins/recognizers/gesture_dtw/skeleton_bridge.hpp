@@ -5,6 +5,11 @@
 
 #include <cmath>
 
+#include <filesystem>
+#include <utility>
+#include <vector>
+
+#include "beckon/recording.hpp"
 #include "beckon/skeleton.hpp"
 #include "msr_action3d.hpp"
 
@@ -42,6 +47,25 @@ inline void fill_joints(beckon_msg_Skeleton& msg, const SkeletonFrame& f) {
   values.reserve(names.size());
   for (const JointSample& j : f) values.push_back({j.x, j.y, j.z, j.confidence});
   skeleton::assign_joints(msg, names, values);
+}
+
+// The Skeleton samples of a beckon recording as frames with their recorded times (ns); other
+// samples are skipped. Throws recording::RecordingError naming the file and line.
+inline std::vector<std::pair<SkeletonFrame, std::int64_t>> recorded_skeletons(const std::filesystem::path& file) {
+  recording::Reader reader(file);
+  std::vector<std::pair<SkeletonFrame, std::int64_t>> out;
+  while (const auto s = reader.next()) {
+    if (s->type != MsgTraits<beckon_msg_Skeleton>::name) continue;
+    Sample<beckon_msg_Skeleton> msg;
+    try {
+      type_support_of<beckon_msg_Skeleton>().from_json(s->data, msg.get());
+    } catch (const JsonError& e) {
+      throw recording::RecordingError(file.string() + ":" + std::to_string(s->line) + ": " + e.what());
+    }
+    out.emplace_back(frame_of(*msg), s->t_ns);
+  }
+  if (out.empty()) throw recording::RecordingError(file.string() + ": the recording holds no Skeleton samples");
+  return out;
 }
 
 }  // namespace beckon::gesture

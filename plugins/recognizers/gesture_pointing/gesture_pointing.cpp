@@ -13,6 +13,7 @@
 
 #include "beckon/plugin.hpp"
 #include "pointing.hpp"
+#include "skeleton_body.hpp"
 
 namespace {
 
@@ -31,16 +32,6 @@ bool all_finite(const beckon_msg_Skeleton& s) {
       return false;
   }
   return true;
-}
-
-pt::Body body_of(const beckon_msg_Skeleton& s) {
-  pt::Body body;
-  body.time_ns = beckon::stamp_ns(s.header);
-  for (std::uint32_t i = 0; i < s.joints._length; ++i) {
-    const beckon_msg_Joint& j = s.joints._buffer[i];
-    body.set(beckon::str(j.name), {j.position.x_, j.position.y_, j.position.z_, j.confidence});
-  }
-  return body;
 }
 
 }  // namespace
@@ -139,7 +130,7 @@ class GesturePointing : public beckon::Plugin {
     const std::string_view body_id = beckon::str(s.body_id);
     BodyState& state = state_of(body_id);
     state.last_heard = ++heard_;
-    const pt::Update u = state.tracker.update(body_of(s));
+    const pt::Update u = state.tracker.update(pt::body_of(s));
     if (u.zones_changed) publish_zones(s, u.frame);
     if (u.pointing) publish_pointing(s, *u.pointing);
   }

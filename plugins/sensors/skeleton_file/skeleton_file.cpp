@@ -141,20 +141,8 @@ class SkeletonFile : public beckon::Plugin {
   std::vector<TimedFrame> load(const Clip& clip) const {
     std::vector<TimedFrame> out;
     if (is_recording(clip.file)) {
-      beckon::recording::Reader reader(clip.file);
-      std::optional<std::int64_t> first;
-      while (const auto s = reader.next()) {
-        if (s->type != beckon::MsgTraits<beckon_msg_Skeleton>::name) continue;
-        beckon::Sample<beckon_msg_Skeleton> msg;
-        try {
-          beckon::type_support_of<beckon_msg_Skeleton>().from_json(s->data, msg.get());
-        } catch (const beckon::JsonError& e) {
-          throw std::runtime_error(clip.file.string() + ":" + std::to_string(s->line) + ": " + e.what());
-        }
-        if (!first) first = s->t_ns;
-        out.push_back({frame_of(*msg), s->t_ns - *first});
-      }
-      if (out.empty()) throw std::runtime_error(clip.file.string() + ": the recording holds no Skeleton samples");
+      const auto recorded = recorded_skeletons(clip.file);
+      for (const auto& [frame, t] : recorded) out.push_back({frame, t - recorded.front().second});
     } else {
       const MsrClip msr = read_msr_clip(clip.file);
       const double period_ns = 1e9 / fps_;
