@@ -196,7 +196,7 @@ TEST_F(Gestures, AStrangerMovementIsRejectedByDistance) {
   for (const Json& g : gestures) {
     EXPECT_TRUE(g.at("rejected").as_bool()) << g.dump();
     EXPECT_EQ(g.at("label").as_string(), "");
-    EXPECT_NE(g.at("reason").as_string().find("beyond reject_distance"), std::string::npos) << g.dump();
+    EXPECT_NE(g.at("reason").as_string().find("reject_distance"), std::string::npos) << g.dump();
   }
 }
 

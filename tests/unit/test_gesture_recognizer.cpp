@@ -309,8 +309,18 @@ TEST(Recognizer, FarAmbiguousAndUnusableSegmentsAreRejectedWithTheReason) {
   for (int i = 0; i < 26; ++i) query.push_back(body(108 * std::sin(std::numbers::pi * i / 25)));
   const Recognition far = Recognizer(db, {}).recognize(query);
   EXPECT_TRUE(far.rejected);
-  EXPECT_EQ(far.label, "right");  // still says what was nearest, for logs
-  EXPECT_NE(far.reason.find("beyond reject_distance"), std::string::npos) << far.reason;
+  EXPECT_EQ(far.label, "");  // the search stopped looking beyond the rejection distance
+  EXPECT_NE(far.reason.find("no template within reject_distance"), std::string::npos) << far.reason;
+  // Just below the nearest distance: it is found, exactly, and rejected by distance.
+  const Sequence q = features(query, db.features);
+  double best = kInfinity;
+  for (const Template& t : db.templates) best = std::min(best, dtw(q, t.sequence));
+  db.reject_distance = best * 0.9;
+  const Recognition near = Recognizer(db, {}).recognize(query);
+  EXPECT_TRUE(near.rejected);
+  EXPECT_EQ(near.label, "right");  // still says what was nearest, for logs
+  EXPECT_DOUBLE_EQ(near.distance, best);
+  EXPECT_NE(near.reason.find("beyond reject_distance"), std::string::npos) << near.reason;
 
   // Two classes with the same templates: an even split, below min_confidence 0.6.
   TemplateDatabase twins;

@@ -1,9 +1,10 @@
 // Multi-dimensional dynamic time warping for gesture recognition (seed 000): the normalised
 // distance D(X, Y) = g(n, m) / (n + m) with g(i, j) = d(i, j) + min(g(i, j-1), g(i-1, j-1),
 // g(i-1, j)) and d the Euclidean distance between frames; an optional Sakoe-Chiba band; lower
-// bounds (LB_Kim, LB_Keogh) and early abandoning for an exact nearest-template search; and the
-// anti-diagonal (wavefront) evaluation on a thread pool for long sequences. Every variant gives
-// bit-identical distances: each cell is computed by the same expression.
+// bounds (LB_Kim, LB_Keogh, per-class envelopes, row and column minima) and early abandoning
+// for an exact nearest-template search over a prepared TemplateIndex; and the anti-diagonal
+// (wavefront) evaluation on a thread pool for long sequences. Every variant gives bit-identical
+// distances: each cell is computed by the same expression.
 #pragma once
 
 #include <cstddef>
@@ -49,8 +50,10 @@ bool in_band(std::size_t i, std::size_t j, std::size_t n, std::size_t m, int ban
 // Full DTW, row by row. +inf when the band leaves no path (or a sequence is empty).
 double dtw(const Sequence& query, const Sequence& reference, const DtwOptions& options = {});
 
-// The same, abandoned as soon as the distance is certain to exceed `limit` (every cell of a row
-// above limit * (n + m)): returns the exact distance, or +inf only when it exceeds `limit`.
+// The same, abandoned as soon as the distance is certain to exceed `limit` (lower bounds from the
+// row and column minima of the frame distances, and cells whose cost plus those bounds for the
+// rest of the path exceed it are not continued): returns the exact distance, or +inf only when
+// it exceeds `limit`.
 double dtw_bounded(const Sequence& query, const Sequence& reference, const DtwOptions& options, double limit);
 
 // Lower bounds of dtw() on the same normalised scale: LB_Kim from the first and last frames,
@@ -85,11 +88,11 @@ struct Template {
 
 struct SearchResult {
   std::size_t best = 0;                 // index of the nearest template (ties: the lower index)
-  double distance = kInfinity;          // exact
+  double distance = kInfinity;          // exact (+inf when none is within max_distance)
   std::vector<std::string> labels;      // every label, in first-appearance order
   // Nearest distance per label, same order: exact for every label within (1 + relevance) of
-  // the best distance; for the others a lower bound that is itself beyond that window (such a
-  // class gets no weight in a distribution anyway).
+  // the best distance (and within max_distance); for the others a lower bound that is itself
+  // beyond that window (such a class gets no weight in a distribution anyway).
   std::vector<double> class_distance;
   std::size_t dtw_evaluations = 0;      // how many full or abandoned DTW tables were filled
 };
@@ -98,8 +101,37 @@ struct SearchOptions {
   DtwOptions dtw;
   bool use_lower_bounds = true;   // false = brute force: every distance exact (the reference)
   double relevance = 0.25;        // window above the best distance where class distances are exact
+  // Distances above this need not be exact (e.g. a recogniser's reject threshold): when no
+  // template is within it, nothing is found (distance +inf, best 0), and the search is much
+  // cheaper for a segment that is no known gesture.
+  double max_distance = kInfinity;
 };
 
+// A template database prepared once for many searches (frames transposed to one row per value,
+// in double and in float, and per-class envelopes over normalised time): build it when the
+// templates are loaded, not per query. nearest() may be called from several threads at once
+// (not while assign() runs).
+class TemplateIndex {
+ public:
+  TemplateIndex();
+  explicit TemplateIndex(const std::vector<Template>& templates);
+  ~TemplateIndex();
+  TemplateIndex(TemplateIndex&&) noexcept;
+  TemplateIndex& operator=(TemplateIndex&&) noexcept;
+  // Rebuilds the index for other templates, reusing its memory (not while it is searched).
+  void assign(const std::vector<Template>& templates);
+  std::size_t size() const;
+  const std::vector<std::string>& labels() const;  // first-appearance order, as in SearchResult
+  SearchResult nearest(const Sequence& query, const SearchOptions& options = {}) const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// The same search over templates not prepared beforehand: rebuilds a TemplateIndex (kept per
+// thread) on every call, which costs more than the search itself; hold a TemplateIndex instead.
 SearchResult nearest(const Sequence& query, const std::vector<Template>& templates, const SearchOptions& options = {});
 
 }  // namespace beckon::gesture

@@ -147,9 +147,12 @@ int run(int argc, char** argv) {
     if (train_set.empty() || test_set.empty()) continue;
     std::vector<Template> templates;
     for (const Labelled& l : train_set) templates.push_back({l.label, l.sequence});
+    const TemplateIndex index(templates);  // prepared once per fold, as gesture.dtw does at configure
+    SearchOptions search;
+    search.dtw.band = band;
     for (const Labelled& q : test_set) {
       const auto started = std::chrono::steady_clock::now();
-      const SearchResult r = nearest(q.sequence, templates, {{band}, true});
+      const SearchResult r = index.nearest(q.sequence, search);
       times_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - started).count());
       const std::string& got = templates[r.best].label;
       ++n;

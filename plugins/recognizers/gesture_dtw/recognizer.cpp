@@ -10,6 +10,7 @@ Recognizer::Recognizer(TemplateDatabase db, RecognizerOptions options)
     : db_(std::move(db)), options_(options),
       reject_distance_(options.reject_distance < 0 ? db_.reject_distance : options.reject_distance) {
   if (db_.templates.empty()) throw DatabaseError("the gesture database holds no templates");
+  index_.assign(db_.templates);
 }
 
 Recognition Recognizer::recognize(const std::vector<SkeletonFrame>& frames) const {
@@ -36,10 +37,19 @@ Recognition Recognizer::recognize(const Sequence& query) const {
   SearchOptions search;
   search.dtw.band = options_.band;
   search.relevance = options_.relevance;
-  const SearchResult found = nearest(query, db_.templates, search);
+  // Nothing beyond the rejection distance needs an exact distance, which makes an unknown
+  // movement cheap (most of its classes would otherwise fall inside the relevance window of a
+  // poor best match); (1 + relevance) keeps every class that can share an accepted best exact.
+  if (reject_distance_ > 0) search.max_distance = reject_distance_ * (1 + options_.relevance);
+  const SearchResult found = index_.nearest(query, search);
   r.dtw_evaluations = found.dtw_evaluations;
+  char text[160];
   if (!std::isfinite(found.distance)) {
-    r.reason = "no template can be aligned with the segment (band too narrow for its length)";
+    if (reject_distance_ > 0)
+      std::snprintf(text, sizeof text, "no template within reject_distance %.3f", reject_distance_);
+    else
+      std::snprintf(text, sizeof text, "no template can be aligned with the segment (band too narrow for its length)");
+    r.reason = text;
     return r;
   }
   r.label = db_.templates[found.best].label;
@@ -59,7 +69,6 @@ Recognition Recognizer::recognize(const Sequence& query) const {
                    [](const ClassShare& a, const ClassShare& b) { return a.probability > b.probability; });
   for (const ClassShare& s : r.distribution)
     if (s.label == r.label) r.confidence = s.probability;
-  char text[160];
   if (reject_distance_ > 0 && found.distance > reject_distance_) {
     std::snprintf(text, sizeof text, "nearest template (%s) at distance %.3f, beyond reject_distance %.3f",
                   r.label.c_str(), found.distance, reject_distance_);

@@ -51,6 +51,7 @@ class Recognizer {
   TemplateDatabase db_;
   RecognizerOptions options_;
   double reject_distance_ = 0;
+  TemplateIndex index_;  // prepared once: the search's per-class bounds and template data
 };
 
 }  // namespace beckon::gesture
