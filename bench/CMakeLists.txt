@@ -46,3 +46,12 @@ add_executable(gesture_frame_bench gesture_frame_bench.cpp)
 target_link_libraries(gesture_frame_bench PRIVATE beckon_dtw gesture_pointing_core beckon_msgs benchmark::benchmark)
 target_compile_options(gesture_frame_bench PRIVATE ${BECKON_WARNINGS})
 set_target_properties(gesture_frame_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# backend.turtlebot: stop latency and dead-source time, each next to a plain DDS baseline measured
+# in the same run: `build/bench/turtlebot_bench` (starts build/bin/beckon with the plugin).
+add_executable(turtlebot_bench turtlebot_bench.cpp)
+target_link_libraries(turtlebot_bench PRIVATE beckon_msgs Threads::Threads)
+target_compile_options(turtlebot_bench PRIVATE ${BECKON_WARNINGS})
+target_compile_definitions(turtlebot_bench PRIVATE BECKON_BENCH_BECKON_EXE="$<TARGET_FILE:beckon>")
+set_target_properties(turtlebot_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_dependencies(turtlebot_bench beckon turtlebot)

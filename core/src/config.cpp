@@ -357,10 +357,10 @@ bool valid_topic_name(const std::string& t) {
 
 std::optional<QosOverride> convert_qos(const RawQos& raw, Collector& errors) {
   if (!raw.value.IsMap()) {
-    errors.error(raw.src, raw.value, "qos settings must be a mapping (reliability, durability, depth, lifespan_ms)");
+    errors.error(raw.src, raw.value, "qos settings must be a mapping (reliability, durability, depth, lifespan_ms, liveliness_ms)");
     return std::nullopt;
   }
-  check_keys(raw.value, raw.src, {"reliability", "durability", "depth", "lifespan_ms"}, "qos settings", errors);
+  check_keys(raw.value, raw.src, {"reliability", "durability", "depth", "lifespan_ms", "liveliness_ms"}, "qos settings", errors);
   QosOverride q;
   bool ok = true;
   if (const YAML::Node v = raw.value["reliability"]) {
@@ -382,6 +382,11 @@ std::optional<QosOverride> convert_qos(const RawQos& raw, Collector& errors) {
     const auto j = to_json(v, raw.src, errors);
     if (j && j->is_number() && j->as_double() >= 0) q.lifespan_ms = j->as_double();
     else if (j) { errors.error(raw.src, v, "lifespan_ms must be a number >= 0 (0 = no lifespan)"); ok = false; }
+  }
+  if (const YAML::Node v = raw.value["liveliness_ms"]) {
+    const auto j = to_json(v, raw.src, errors);
+    if (j && j->is_number() && j->as_double() >= 0 && j->as_double() <= 3.6e6) q.liveliness_ms = j->as_double();
+    else if (j) { errors.error(raw.src, v, "liveliness_ms must be a number from 0 to 3600000 (0 = no lease)"); ok = false; }
   }
   return ok ? std::optional<QosOverride>(q) : std::nullopt;
 }

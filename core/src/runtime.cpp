@@ -66,7 +66,7 @@ constexpr std::int64_t kHeartbeatNs = 1'000'000'000;
 
 }  // namespace
 
-QosPtr make_qos(beckon_qos_class qos_class, const QosOverride* o) {
+QosPtr make_qos(beckon_qos_class qos_class, const QosOverride* o, beckon_direction direction) {
   QosPtr q(dds_create_qos());
   bool reliable = qos_class != BECKON_QOS_SENSOR;
   bool transient_local = qos_class == BECKON_QOS_STATE;
@@ -85,6 +85,11 @@ QosPtr make_qos(beckon_qos_class qos_class, const QosOverride* o) {
   dds_qset_durability(q.get(), transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, depth);
   if (lifespan_s > 0) dds_qset_lifespan(q.get(), static_cast<dds_duration_t>(lifespan_s * 1e9));
+  // Offered by writers only: a reader requesting a finite lease would refuse every writer without
+  // one (a `beckon pub`, a ROS node). Readers see a writer's lapsed lease as LIVELINESS_CHANGED
+  // whatever they request.
+  if (o && o->liveliness_ms && *o->liveliness_ms > 0 && direction == BECKON_WRITES)
+    dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, static_cast<dds_duration_t>(*o->liveliness_ms * 1e6));
   return q;
 }
 
@@ -136,7 +141,7 @@ Instance::Instance(const ResolvedInstance& config, Runtime& runtime) : config_(c
   for (const auto& [key, value] : config_.params) param_text_[key] = value.dump();
   for (const ResolvedPort& p : config_.ports) {
     topic_of_port_[p.port] = p.topic;
-    qos_of_port_[p.port] = make_qos(p.qos_class, runtime_.qos_override(p.topic));
+    qos_of_port_[p.port] = make_qos(p.qos_class, runtime_.qos_override(p.topic), p.direction);
   }
   api_.size = sizeof(beckon_host_api);
   api_.ctx = this;

@@ -11,7 +11,8 @@ add_executable(beckon_integration_tests
   conformance_test.cpp
   grammar_cli_test.cpp
   speech_eval_test.cpp
-  gesture_test.cpp)
+  gesture_test.cpp
+  turtlebot_test.cpp)
 target_include_directories(beckon_integration_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/sdk/include)  # beckon/json.hpp only (header-only); nothing of beckon is linked
@@ -62,6 +63,7 @@ endfunction()
 beckon_integration_test(EvalSpeech.ScoresRecordingsAndNamesEveryBadFile 300 speech)
 beckon_integration_test(EvalSpeech.BadArgumentsExitTwoWithTheReason 60)
 beckon_integration_test(SpeechDeployment.ASpokenCommandDrivesTheRobot 150 speech)
+beckon_integration_test(TurtleBotSim.ASpokenCommandAloneIsExecutedAfterTheWindow 200 speech)
 
 # gestures: train, eval, skeleton.file -> gesture.dtw, record and replay
 beckon_integration_test(Gestures.TrainInfoAndEvalOnTrainTestFolders 60)
@@ -105,7 +107,7 @@ beckon_integration_test(Bus.RosStringSentenceBecomesIntent 120)
 beckon_integration_test(Conformance.EveryBundledLibraryAndListedTypePasses 300 conformance)
 beckon_integration_test(Conformance.CheckRejectsNonPlugins 30)
 # ... and each bundled type by name, the way a user certifies an installed plugin.
-foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim output.espeak audio.direction skeleton.file replay.file gesture.dtw gesture.pointing skeleton.openni2)
+foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim backend.turtlebot output.espeak audio.direction skeleton.file replay.file gesture.dtw gesture.pointing skeleton.openni2 fusion.integrator)
   add_test(NAME conformance.${type} COMMAND beckon check ${type})
   set_tests_properties(conformance.${type} PROPERTIES
     ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)
@@ -122,3 +124,8 @@ set_tests_properties(integration.install.third_party_example PROPERTIES
 beckon_integration_test(Grammar.ParsePrintsOneJsonObjectAndExitCodes 30)
 beckon_integration_test(Grammar.BadInputExitsTwoWithPositions 30)
 beckon_integration_test(Grammar.ExpandAndHelp 60)
+# 10. backend.turtlebot against a ROS 2 peer in C (tests/interop: Cyclone DDS C API and ROS 2 IDL only)
+add_subdirectory(${PROJECT_SOURCE_DIR}/tests/interop ${CMAKE_CURRENT_BINARY_DIR}/interop)
+add_dependencies(beckon_integration_tests ros2_peer)
+target_compile_definitions(beckon_integration_tests PRIVATE BECKON_ROS2_PEER="$<TARGET_FILE:ros2_peer>")
+beckon_integration_test(TurtleBotInterop.DrivesARos2PeerClosedOnItsOdometryAndStopsIt 120)

@@ -148,5 +148,36 @@ TEST(SpeechDeployment, ASpokenCommandDrivesTheRobot) {
   EXPECT_NE(log.find("stopped at pose x=2.000"), std::string::npos) << log;
 }
 
+// configs/turtlebot-sim.yaml with a spoken command alone (no skeleton clip): speech ->
+// intent.grammar -> fusion.integrator (one modality: executed when its window closes) ->
+// backend.turtlebot -> ROS 2 rt/cmd_vel -> backend.diffdrive_sim -> rt/odom back to the backend,
+// which stops the robot two metres on.
+TEST(TurtleBotSim, ASpokenCommandAloneIsExecutedAfterTheWindow) {
+  if (!have_espeak() || !have_model()) GTEST_SKIP() << "espeak-ng or pocketsphinx-en-us is not installed";
+  TempDir dir;
+  const fs::path wav = dir / "command.wav";
+  ASSERT_EQ(std::system(("espeak-ng -v en-us -s 175 -w '" + wav.string() + "' \"go forward two meters\"").c_str()), 0);
+  // The camera sees a person standing at rest, arms down (MSR Action3D text, Kinect coordinates:
+  // x left, y up, z away): two seconds, no gesture.
+  std::string standing;
+  for (int frame = 0; frame < 30; ++frame)
+    for (const auto& [x, y] : std::vector<std::pair<double, double>>{
+             {-0.18, 0.38}, {0.18, 0.38}, {0, 0.4}, {0, 0.2}, {-0.1, -0.02}, {0.1, -0.02}, {0, 0}, {-0.18, 0.1},
+             {0.18, 0.1}, {-0.18, -0.15}, {0.18, -0.15}, {-0.18, -0.23}, {0.18, -0.23}, {-0.1, -0.45}, {0.1, -0.45},
+             {-0.1, -0.85}, {0.1, -0.85}, {-0.1, -0.9}, {0.1, -0.9}, {0, 0.65}})
+      standing += std::to_string(x) + " " + std::to_string(y) + " 2.5 1\n";
+  const fs::path clip = dir.write("a01_s01_e01_skeleton3D.txt", standing);
+  SpawnOptions options;
+  options.env = {"SPEECH_INPUT=" + wav.string(), "GESTURE_INPUT=" + clip.string()};
+  const RunResult r = beckon({"run", (kSourceDir / "configs/turtlebot-sim.yaml").string(), "--clock", "replay"}, dir,
+                             150, options);
+  EXPECT_EQ(r.exit.code, 0) << r.description;
+  const std::string log = r.out + r.err;
+  EXPECT_NE(log.find("intent forward distance=2"), std::string::npos) << log;
+  EXPECT_NE(log.find("fusion: command forward"), std::string::npos) << log;
+  EXPECT_EQ(log.find("gestures: gesture"), std::string::npos) << log;  // standing still is no gesture
+  EXPECT_NE(log.find("done forward 2.000 m"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace beckon::itest

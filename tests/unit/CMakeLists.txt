@@ -99,3 +99,13 @@ set_target_properties(fake_nite2 PROPERTIES CXX_VISIBILITY_PRESET hidden LIBRARY
 beckon_unit_test(unit_skeleton_openni2 171 test_skeleton_openni2.cpp)
 add_dependencies(unit_skeleton_openni2 skeleton_openni2 fake_nite2)
 target_compile_definitions(unit_skeleton_openni2 PRIVATE BECKON_FAKE_NITE2="$<TARGET_FILE:fake_nite2>")
+# fusion.integrator: its decision core directly (every rule and timing edge, no DDS), and the
+# plugin on the bus under the replay clock.
+beckon_unit_test(unit_fusion_integrator 173 test_fusion_integrator.cpp)
+target_link_libraries(unit_fusion_integrator PRIVATE fusion_integrator_core)
+add_dependencies(unit_fusion_integrator fusion_integrator)
+# backend.turtlebot: in-process against backend.diffdrive_sim on the real bus (replay clock, and
+# real time for the liveliness cases), with intent.keywords as a command source; and the host's
+# liveliness_ms QoS override.
+beckon_unit_test(unit_turtlebot 172 test_turtlebot.cpp)
+add_dependencies(unit_turtlebot turtlebot diffdrive_sim intent_keywords)

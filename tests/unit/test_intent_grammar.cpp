@@ -220,6 +220,39 @@ TEST_F(IntentGrammarTest, SayWhenNotUnderstoodOffStaysQuiet) {
   rt->stop();
 }
 
+// The utterance's speaker direction becomes a speaker_azimuth slot in degrees, positive = left
+// (for fusion.integrator's "come here"); without a direction there is no such slot.
+TEST_F(IntentGrammarTest, SpeakerDirectionBecomesAzimuthSlotInDegrees) {
+  auto rt = make(grammar_param() + ", action_slot: do");
+  ASSERT_TRUE(rt->start());
+  connect(*rt);
+  const auto send_with = [&](bool has_direction, double direction) {
+    Sample<beckon_msg_Utterance> u;
+    assign(u->text, "go forward");
+    assign(u->modality, "speech");
+    assign(u->source, "unit-test");
+    assign(u->header.frame_id_, "");
+    u->confidence = 0.9;
+    u->has_direction = has_direction;
+    u->direction = direction;
+    const std::size_t before = intents_seen_.size();
+    ASSERT_TRUE(utterances_->write(*u));
+    ASSERT_TRUE(wait_until([&] {
+      rt->spin(0.001);
+      drain();
+      return intents_seen_.size() > before;
+    }));
+  };
+  send_with(true, 0.5235987755982988);  // 30 degrees to the left
+  send_with(true, -1.2);                // 68.75 degrees to the right
+  send_with(false, 0.7);                // a value without has_direction is not a direction
+  ASSERT_EQ(intents_seen_.size(), 3u);
+  EXPECT_EQ(intents_seen_[0].slots, (std::map<std::string, std::string>{{"speaker_azimuth", "30"}}));
+  EXPECT_EQ(intents_seen_[1].slots, (std::map<std::string, std::string>{{"speaker_azimuth", "-68.75"}}));
+  EXPECT_TRUE(intents_seen_[2].slots.empty());
+  rt->stop();
+}
+
 TEST_F(IntentGrammarTest, BadGrammarFailsConfigureWithItsPosition) {
   const std::string bad = dir_.write("bad.gram", "#JSGF V1.0;\ngrammar bad;\npublic <a> = (x;\n").string();
   auto rt = make("grammar: " + bad);

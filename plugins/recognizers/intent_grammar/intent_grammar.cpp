@@ -1,6 +1,10 @@
 // intent.grammar: utterance text -> intent by a JSGF grammar. Typed and spoken sentences go
 // through the same parser, so "go to the kitchen" gives the same intent whichever way it came.
 // The grammar's tags name the action (the `action_slot` slot) and the other slots.
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -24,6 +28,15 @@ grammar::Grammar load_grammar(const std::filesystem::path& file) {
   } catch (const grammar::GrammarError& e) {
     throw std::runtime_error("cannot load grammar: " + e.summary());
   }
+}
+
+// The utterance's speaker direction (rad, positive = left) as degrees rounded to 0.01, shortest
+// text, so a fusion policy can turn towards the speaker ("come here").
+std::string azimuth_text(double rad) {
+  const double deg = std::round(rad * 18000.0 / 3.14159265358979323846) / 100.0;
+  std::array<char, 32> buf{};
+  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), deg == 0 ? 0.0 : deg);
+  return ec == std::errc() ? std::string(buf.data(), end) : std::string("0");
 }
 
 }  // namespace
@@ -93,6 +106,11 @@ class IntentGrammar : public beckon::Plugin {
     for (const grammar::Slot& slot : match.slots)
       if (slot.name != action_slot_)
         slots.emplace_back(slot.name, slot.text());
+    // Only a finite direction: NaN must never reach a slot. A grammar's own slot of that name wins.
+    const bool grammar_has_it = std::any_of(
+        slots.begin(), slots.end(), [](const auto& s) { return s.first == "speaker_azimuth"; });
+    if (utterance.has_direction && std::isfinite(utterance.direction) && !grammar_has_it)
+      slots.emplace_back("speaker_azimuth", azimuth_text(utterance.direction));
 
     const auto intent = beckon::intent_for(utterance, action->value, slots, name(), now_ns());
     std::string slot_text;

@@ -23,8 +23,10 @@
 // Readers, writers and timers are made in on_configure and released by the SDK on cleanup.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <deque>
 #include <functional>
@@ -190,6 +192,18 @@ inline std::string printable(std::string_view text, std::size_t max_chars = 200)
   return out;
 }
 
+// What one port's reader knows about the writers feeding it (DDS LIVELINESS_CHANGED status).
+struct Liveliness {
+  std::int32_t alive = 0;             // writers asserting their liveliness now
+  std::int32_t not_alive = 0;         // writers still known whose lease ran out
+  std::int32_t alive_change = 0;      // since the previous report
+  std::int32_t not_alive_change = 0;
+  // A writer stopped asserting liveliness within its lease (its process was killed, frozen or cut off).
+  bool lapsed() const { return not_alive_change > 0; }
+  // A writer that was alive is gone: deleted (its process ended), or its participant's lease ran out.
+  bool left() const { return alive_change < 0 && not_alive_change <= 0; }
+};
+
 using TimerId = std::uint64_t;
 using std::chrono::milliseconds;
 using std::chrono::nanoseconds;
@@ -292,6 +306,35 @@ class Plugin {
     subscriptions_.push_back(std::move(sub));
   }
 
+  // fn(const Liveliness&) runs on the executor whenever the liveliness of a writer on a port this
+  // instance has subscribed to changes: a writer appears, its lease lapses, or it leaves. A writer
+  // without a lease (the DDS default) lapses only when its participant's lease (Cyclone: 10 s)
+  // runs out; a config's `qos: {topic: {liveliness_ms: N}}` gives a deployment's writers on the
+  // topic an N ms AUTOMATIC lease. Call after subscribe(), in on_configure.
+  template <class F>
+  void watch_liveliness(std::string_view port, F&& fn) {
+    const auto it = std::find_if(subscriptions_.begin(), subscriptions_.end(),
+                                 [&](const auto& sub) { return sub->port == port; });
+    if (it == subscriptions_.end())
+      throw std::logic_error("watch_liveliness: subscribe to port '" + std::string(port) + "' first");
+    auto watch = std::make_unique<LivelinessWatch>();
+    watch->owner = this;
+    watch->reader = (*it)->reader;
+    watch->fn = std::forward<F>(fn);
+    // Changes from before the watch (writers matched while the reader was made) would otherwise
+    // be added to the first report's: reading the status resets them.
+    dds_liveliness_changed_status_t before{};
+    dds_get_liveliness_changed_status(watch->reader, &before);
+    // The reader may carry the host's listener (inline dispatch): keep it, add ours.
+    dds_listener_t* listener = dds_create_listener(nullptr);
+    dds_get_listener(watch->reader, listener);
+    dds_lset_liveliness_changed_arg(listener, &LivelinessWatch::on_changed, watch.get(), true);
+    const dds_return_t rc = dds_set_listener(watch->reader, listener);
+    dds_delete_listener(listener);
+    if (rc < 0) throw std::runtime_error("cannot watch liveliness on port '" + std::string(port) + "'");
+    watches_.push_back(std::move(watch));
+  }
+
   // A writer whose topic and type are known only at run time (replaying a recording of any
   // topics). QoS as the host gives declared ports of the class (reliable unless sensor, latched
   // for state, commands expire after 1 s), optionally latched. Prefer publisher<T>(): a port
@@ -360,11 +403,30 @@ class Plugin {
   struct SubscriptionBase {
     virtual ~SubscriptionBase() = default;
     dds_entity_t reader = 0;
+    std::string port;
+  };
+
+  // A liveliness listener: runs on a DDS thread, so it only posts the change to the executor,
+  // where the watch is looked up again (it may have been released meanwhile).
+  struct LivelinessWatch {
+    Plugin* owner = nullptr;
+    dds_entity_t reader = 0;
+    std::function<void(const Liveliness&)> fn;
+
+    static void on_changed(dds_entity_t reader, const dds_liveliness_changed_status_t status, void* arg) {
+      Plugin* owner = static_cast<LivelinessWatch*>(arg)->owner;
+      const Liveliness change{static_cast<std::int32_t>(status.alive_count),
+                              static_cast<std::int32_t>(status.not_alive_count), status.alive_count_change,
+                              status.not_alive_count_change};
+      owner->post([owner, reader, change] {
+        for (const auto& w : owner->watches_)
+          if (w->reader == reader) w->fn(change);
+      });
+    }
   };
 
   template <class T>
   struct Subscription : SubscriptionBase {
-    std::string port;
     bool check_finite = false;
     const beckon_host_api* host = nullptr;
     std::function<void(const T&)> fn;
@@ -507,6 +569,9 @@ class Plugin {
   void release_entities() {
     for (auto& [id, timer] : timers_) host_.cancel_timer(host_.ctx, id);
     timers_.clear();
+    // Removing the listener waits out a call in progress, so none runs on a freed watch.
+    for (const auto& w : watches_) dds_set_listener(w->reader, nullptr);
+    watches_.clear();
     for (auto& sub : subscriptions_) {
       host_.remove_reader(host_.ctx, sub->reader);
       dds_delete(sub->reader);
@@ -530,6 +595,7 @@ class Plugin {
   std::vector<dds_entity_t> topics_;
   std::vector<dds_entity_t> writers_;
   std::vector<std::unique_ptr<SubscriptionBase>> subscriptions_;
+  std::vector<std::unique_ptr<LivelinessWatch>> watches_;
   std::map<TimerId, std::unique_ptr<Timer>> timers_;
   TimerId firing_ = 0;  // the periodic timer whose callback is running, if any
   bool cancelled_while_firing_ = false;

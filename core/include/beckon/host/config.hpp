@@ -8,6 +8,7 @@
 //   include: [common.yaml]    # instances and qos of other files, before this file's
 //   qos:                      # per-topic overrides of the class defaults
 //     rt/cmd_vel: {reliability: reliable, durability: volatile, depth: 10, lifespan_ms: 500}
+//     beckon/command: {liveliness_ms: 400}   # writers assert AUTOMATIC liveliness, 400 ms lease
 //   instances:
 //     - name: console
 //       plugin: text.console
@@ -56,6 +57,10 @@ struct QosOverride {
   std::optional<bool> transient_local;
   std::optional<int> depth;
   std::optional<double> lifespan_ms;  // <= 0: no lifespan
+  // Writers on the topic offer an AUTOMATIC liveliness lease of this many ms, so readers learn
+  // within it that a writer's process died. Readers keep the default (infinite) request, so they
+  // still match writers without a lease; see make_qos.
+  std::optional<double> liveliness_ms;
 };
 
 // One port of an instance after remapping.

@@ -58,8 +58,10 @@ struct QosDeleter {
 };
 using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
 
-// The QoS of a topic class, with an optional per-topic override from the config.
-QosPtr make_qos(beckon_qos_class qos_class, const QosOverride* override_settings = nullptr);
+// The QoS of a topic class, with an optional per-topic override from the config. A liveliness
+// override applies to writers only (direction BECKON_WRITES).
+QosPtr make_qos(beckon_qos_class qos_class, const QosOverride* override_settings = nullptr,
+                beckon_direction direction = BECKON_READS);
 
 // Host clock: wall time (realtime) or a virtual time that the scheduler advances (replay).
 class Clock {

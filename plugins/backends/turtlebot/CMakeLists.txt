@@ -1,0 +1,1 @@
+beckon_add_plugin(turtlebot SOURCES turtlebot.cpp)
