@@ -12,6 +12,7 @@
 
 #include "beckon/json.hpp"
 #include "confusion_plot.hpp"
+#include "eval_stats.hpp"
 #include "dtw.hpp"
 #include "features.hpp"
 #include "msr_action3d.hpp"
@@ -61,12 +62,6 @@ std::vector<Labelled> load(const fs::path& dir, const FeatureOptions& f, const s
     }
   }
   return out;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
 int run(int argc, char** argv) {
@@ -167,8 +162,8 @@ int run(int argc, char** argv) {
   report["n"] = Json(static_cast<std::int64_t>(n));
   report["correct"] = Json(static_cast<std::int64_t>(correct));
   report["accuracy"] = Json(static_cast<double>(correct) / n);
-  report["classify_us_p50"] = Json(percentile(times_us, 0.5));
-  report["classify_us_p95"] = Json(percentile(times_us, 0.95));
+  report["classify_us_p50"] = Json(beckon::eval::percentile(times_us, 0.5));
+  report["classify_us_p95"] = Json(beckon::eval::percentile(times_us, 0.95));
   report["folds"] = Json(static_cast<std::int64_t>(folds.size()));
   report["skipped"] = Json(static_cast<std::int64_t>(skipped));
   Json classes = Json::object();
@@ -205,7 +200,7 @@ int run(int argc, char** argv) {
     return 0;
   }
   std::printf("n %d, correct %d, accuracy %.1f %% (%zu fold(s))\n", n, correct, 100.0 * correct / n, folds.size());
-  std::printf("classification per clip: p50 %.0f us, p95 %.0f us\n", percentile(times_us, 0.5), percentile(times_us, 0.95));
+  std::printf("classification per clip: p50 %.0f us, p95 %.0f us\n", beckon::eval::percentile(times_us, 0.5), beckon::eval::percentile(times_us, 0.95));
   std::printf("per class:\n");
   for (const std::string& label : labels) {
     const auto& pc = per_class[label];

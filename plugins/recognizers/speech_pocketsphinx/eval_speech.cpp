@@ -17,6 +17,7 @@
 #include "beckon/grammar.hpp"
 #include "beckon/json.hpp"
 #include "confusion_plot.hpp"
+#include "eval_stats.hpp"
 #include "recognizer.hpp"
 #include "stream.hpp"
 
@@ -81,15 +82,6 @@ bool same_meaning(const grammar::Grammar& g, const std::string& heard, const std
   for (std::size_t i = 0; i < a.slots.size(); ++i)
     if (a.slots[i].name != b.slots[i].name || a.slots[i].text() != b.slots[i].text()) return false;
   return true;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
 }
 
 // Logistic regression of "the heard words are right" on the margin, by Newton's method with a
@@ -270,7 +262,7 @@ int run(int argc, char** argv) {
   });
   const double n = static_cast<double>(items.size());
   const double rtf = audio_s > 0 ? decode_s / audio_s : 0;
-  const double p50 = percentile(latencies, 0.5), p95 = percentile(latencies, 0.95);
+  const double p50 = beckon::eval::percentile(latencies, 0.5), p95 = beckon::eval::percentile(latencies, 0.95);
 
   Json report = Json::object();
   report["n"] = Json(static_cast<std::int64_t>(items.size()));
