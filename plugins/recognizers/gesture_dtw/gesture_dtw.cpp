@@ -119,15 +119,21 @@ class GestureDtw : public beckon::Plugin {
     std::vector<SkeletonFrame> frames;
     std::int64_t first_ns = 0, last_ns = 0;
     bool overflow = false;  // longer than max_duration: frames no longer kept
+    std::int64_t seen_ns = 0;  // stamp of its latest frame
   };
+  static constexpr std::int64_t kForgetNs = 60'000'000'000;  // 1 min unseen
 
   void on_skeleton(const beckon_msg_Skeleton& s) {
     const std::string body_id(beckon::str(s.body_id));
+    const std::int64_t t = beckon::stamp_ns(s.header);
+    // Trackers hand out a new id for every person they pick up: bodies not seen for a while are
+    // forgotten, so the map does not grow over a long run.
+    std::erase_if(bodies_, [&](const auto& b) { return b.first != body_id && t - b.second.seen_ns > kForgetNs; });
     auto it = bodies_.find(body_id);
     if (it == bodies_.end()) it = bodies_.emplace(body_id, Body(seg_)).first;
     Body& body = it->second;
+    body.seen_ns = t;
     const SkeletonFrame frame = frame_of(s);  // non-finite joints become untracked here
-    const std::int64_t t = beckon::stamp_ns(s.header);
     if (segmentation_clips_) on_clip_frame(body_id, body, s, frame, t);
     else on_stream_frame(body_id, body, s, frame, t);
   }
