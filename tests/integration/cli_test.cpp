@@ -115,6 +115,13 @@ TEST(Validate, GoodConfigsExitZero) {
   EXPECT_EQ(demo.exit.code, 0) << demo.description;
   EXPECT_TRUE(contains(demo.out, ": ok (")) << demo.description;
   EXPECT_EQ(demo.err, "") << demo.description;
+
+  // The shipped deployments validate as written (validation opens no device and no file).
+  for (const char* config : {"gestures.yaml", "turtlebot-sim.yaml", "turtlebot.yaml", "speech-live.yaml"}) {
+    const RunResult r2 = beckon({"validate", (kSourceDir / "configs" / config).string()}, dir);
+    EXPECT_EQ(r2.exit.code, 0) << r2.description;
+    EXPECT_TRUE(contains(r2.out, ": ok (")) << r2.description;
+  }
 }
 
 // Parameter, remap and qos errors need the bundled plugins' schemas.
