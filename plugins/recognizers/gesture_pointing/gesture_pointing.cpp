@@ -23,17 +23,6 @@ namespace pt = beckon::pointing;
 // so memory stays bounded however long a deployment runs.
 constexpr std::size_t kMaxBodies = 64;
 
-// True when every number of every joint is finite.
-bool all_finite(const beckon_msg_Skeleton& s) {
-  for (std::uint32_t i = 0; i < s.joints._length; ++i) {
-    const beckon_msg_Joint& j = s.joints._buffer[i];
-    if (!std::isfinite(j.position.x_) || !std::isfinite(j.position.y_) ||
-        !std::isfinite(j.position.z_) || !std::isfinite(j.confidence))
-      return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 class GesturePointing : public beckon::Plugin {
@@ -123,7 +112,7 @@ class GesturePointing : public beckon::Plugin {
 
   void on_skeleton(const beckon_msg_Skeleton& s) {
     // Sensor QoS carries no finiteness check: a NaN never reaches the geometry.
-    if (!all_finite(s)) {
+    if (!beckon::type_support_of<beckon_msg_Skeleton>().all_finite(&s)) {
       reject("skeleton", "non-finite joint");
       return;
     }
