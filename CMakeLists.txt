@@ -50,6 +50,7 @@ add_subdirectory(sdk/audio)
 add_subdirectory(core)
 add_subdirectory(tools/eval_plot)
 add_subdirectory(plugins)
+add_subdirectory(tools/scenario)
 
 if(BECKON_BUILD_TESTS)
   add_subdirectory(tests)

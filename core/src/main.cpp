@@ -60,6 +60,15 @@ Evaluation
                          (beckon eval speech --help for all options)
   eval gestures (--train DIR --test DIR | --cross-subject DIR) [--json]
                          classify skeleton clips by DTW (beckon eval gestures --help)
+  eval scenario FILE... [--json] [--jobs N]
+                         run timed speech + skeleton cases through a deployment and check
+                         its commands and the robot's pose (beckon eval scenario --help)
+
+Scenarios
+  scenario gestures -o DB   the template database of the synthetic scenario gestures
+  scenario generate --speech DIR --skeleton DIR -o DIR
+                         a scenario set mixing recorded speech and skeleton clips
+                         (beckon scenario --help)
 
 Gestures
   gesture train --format msr-action3d DIR -o DB
@@ -373,8 +382,8 @@ int exec_evaluator(int argc, char** argv) {
     return 2;
   }
   const std::string kind = argv[2];
-  if (kind != "speech" && kind != "gestures") {
-    std::cerr << "beckon eval: unknown evaluation '" << kind << "' (known: speech, gestures)\n";
+  if (kind != "speech" && kind != "gestures" && kind != "scenario") {
+    std::cerr << "beckon eval: unknown evaluation '" << kind << "' (known: speech, gestures, scenario)\n";
     return 2;
   }
   return exec_tool("beckon-eval-" + kind, argc, argv, 3);
@@ -393,6 +402,7 @@ int main(int argc, char** argv) {
   // Evaluators are separate programs next to this one, so the host does not load decoders.
   if (command == "eval") return exec_evaluator(argc, argv);
   if (command == "gesture") return exec_tool("beckon-gesture", argc, argv, 2);
+  if (command == "scenario") return exec_tool("beckon-scenario", argc, argv, 2);
   const Args args = parse_args(argc, argv, 2,
                                {"--set", "--duration", "--bus-log", "--log-level", "--type", "--count",
                                 "--timeout", "--rate", "--domain", "--wait", "--clock", "--limit", "--config", "--output"});

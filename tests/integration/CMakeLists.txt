@@ -22,7 +22,8 @@ target_compile_definitions(beckon_integration_tests PRIVATE
   BECKON_EXE="$<TARGET_FILE:beckon>"
   BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The tests spawn these; build them first.
-add_dependencies(beckon_integration_tests beckon beckon-eval-speech beckon-eval-gestures beckon-gesture)
+add_dependencies(beckon_integration_tests beckon beckon-eval-speech beckon-eval-gestures beckon-gesture
+  beckon-eval-scenario beckon-scenario)
 
 # The bundled plugin libraries: every MODULE target defined under plugins/ (found by walking the
 # directory tree, so a new plugin is covered without editing this file).
@@ -64,6 +65,8 @@ beckon_integration_test(EvalSpeech.ScoresRecordingsAndNamesEveryBadFile 300 spee
 beckon_integration_test(EvalSpeech.BadArgumentsExitTwoWithTheReason 60)
 beckon_integration_test(SpeechDeployment.ASpokenCommandDrivesTheRobot 150 speech)
 beckon_integration_test(TurtleBotSim.ASpokenCommandAloneIsExecutedAfterTheWindow 200 speech)
+beckon_integration_test(Scenarios.TableOneCasesAllPass 300 speech)
+beckon_integration_test(Scenarios.AWrongExpectationFailsAndABrokenFileIsNamed 150 speech)
 
 # gestures: train, eval, skeleton.file -> gesture.dtw, record and replay
 beckon_integration_test(Gestures.TrainInfoAndEvalOnTrainTestFolders 60)

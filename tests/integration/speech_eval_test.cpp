@@ -179,5 +179,52 @@ TEST(TurtleBotSim, ASpokenCommandAloneIsExecutedAfterTheWindow) {
   EXPECT_NE(log.find("done forward 2.000 m"), std::string::npos) << log;
 }
 
+// Seed 000's Table I as scenarios (configs/scenarios/table1.yaml): espeak-ng speech, synthetic
+// gestures and pointings, through the whole TurtleBot simulation under the replay clock.
+TEST(Scenarios, TableOneCasesAllPass) {
+  if (!have_espeak() || !have_model()) GTEST_SKIP() << "espeak-ng or pocketsphinx-en-us is not installed";
+  TempDir dir;
+  SpawnOptions options;
+  options.env = {"BECKON_SCENARIO_DOMAIN=" + std::to_string(domain::kScenarios)};  // and the next one
+  const RunResult r = beckon({"eval", "scenario", (kSourceDir / "configs/scenarios/table1.yaml").string(), "--json",
+                              "--jobs", "2"},
+                             dir, 250, options);
+  EXPECT_EQ(r.exit.code, 0) << r.description << r.out << r.err;
+  const Json report = Json::parse(r.out);
+  EXPECT_EQ(report.at("n").as_int(), 7) << r.out;
+  EXPECT_EQ(report.at("correct").as_int(), 7) << r.out;
+  EXPECT_DOUBLE_EQ(report.at("accuracy").as_double(), 1.0);
+  for (const Json& c : report.at("cases").as_array())
+    EXPECT_TRUE(c.at("pass").as_bool()) << c.dump();
+  for (const char* group : {"agreeing", "conflicting", "complementary", "single"})
+    EXPECT_EQ(report.at("groups").at(group).at("correct").as_int(), report.at("groups").at(group).at("n").as_int())
+        << group;
+}
+
+// A wrong expectation fails its case (exit 1) and says why; a broken file is bad input (exit 2).
+TEST(Scenarios, AWrongExpectationFailsAndABrokenFileIsNamed) {
+  if (!have_espeak() || !have_model()) GTEST_SKIP() << "espeak-ng or pocketsphinx-en-us is not installed";
+  TempDir dir;
+  const std::string deployment = (kSourceDir / "configs/turtlebot-sim.yaml").string();
+  dir.write("wrong.yaml", "beckon-scenario: 1\ndeployment: " + deployment +
+                              "\ncases:\n  - name: right-is-not-left\n    events: [{at: 0.5, say: turn right}]\n"
+                              "    expect: [{action: left}]\n    pose: {yaw: 90}\n");
+  SpawnOptions options;
+  options.env = {"BECKON_SCENARIO_DOMAIN=" + std::to_string(domain::kScenarioWrong)};
+  const RunResult r = beckon({"eval", "scenario", (dir / "wrong.yaml").string()}, dir, 120, options);
+  EXPECT_EQ(r.exit.code, 1) << r.description << r.out << r.err;
+  EXPECT_NE(r.out.find("FAIL  wrong/right-is-not-left: right"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("command 1: expected left, got right"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("final yaw 90.0 expected"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("n 1, correct 0, accuracy 0 %"), std::string::npos) << r.out;
+
+  dir.write("broken.yaml", "beckon-scenario: 1\ndeployment: " + deployment +
+                               "\ncases:\n  - name: a\n    events: [{at: soon, say: go}]\n    expect: []\n");
+  const RunResult bad = beckon({"eval", "scenario", (dir / "broken.yaml").string()}, dir, 60, options);
+  EXPECT_EQ(bad.exit.code, 2) << bad.description;
+  EXPECT_NE(bad.err.find("broken.yaml:5:"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("at must be a number"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace beckon::itest

@@ -109,3 +109,12 @@ add_dependencies(unit_fusion_integrator fusion_integrator)
 # liveliness_ms QoS override.
 beckon_unit_test(unit_turtlebot 172 test_turtlebot.cpp)
 add_dependencies(unit_turtlebot turtlebot diffdrive_sim intent_keywords)
+# Scenarios (tools/scenario): the format, tracks measured by gesture.pointing's and gesture.dtw's
+# code, verdicts on bus logs (no DDS entities).
+add_executable(unit_scenario test_scenario.cpp)
+set_target_properties(unit_scenario PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(unit_scenario PRIVATE beckon_scenario gesture_pointing_core beckon::audio GTest::gtest GTest::gtest_main)
+target_compile_options(unit_scenario PRIVATE ${BECKON_WARNINGS})
+target_compile_definitions(unit_scenario PRIVATE BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME unit_scenario COMMAND unit_scenario)
+set_tests_properties(unit_scenario PROPERTIES TIMEOUT 120 LABELS unit)

@@ -32,6 +32,8 @@ constexpr int kSigterm = 226;
 constexpr int kSigint = 227;
 constexpr int kRosString = 228;
 constexpr int kTwist = 229;
+constexpr int kScenarios = 174;  // and 175: `beckon eval scenario --jobs 2` (unit tests end at 173)
+constexpr int kScenarioWrong = 176;
 }  // namespace domain
 
 inline const std::string kBeckon = BECKON_EXE;
