@@ -489,11 +489,45 @@ TEST(FusionStop, StopFromBothModalitiesIsSentOnce) {
   EXPECT_TRUE(r.noted("confirms the stop"));
   EXPECT_EQ(r.speech(said("stop", 0.9), 1.5), 1u);  // the person said it again: sent again
   EXPECT_EQ(r.gesture(waved("high_arm_wave", 0.8), 5.0), 1u);  // a window later: a new stop
-  r.speech(said("forward"), 6.0);
-  r.advance(9.0);                                              // forward sent: the stop is over
-  EXPECT_EQ(r.gesture(waved("high_arm_wave", 0.8), 9.5), 1u);  // so this one is sent
+  r.speech(said("forward"), 8.5);                              // a window after the stop
+  r.advance(11.5);                                             // forward sent: the stop is over
+  EXPECT_EQ(r.gesture(waved("high_arm_wave", 0.8), 12.0), 1u);  // so this one is sent
   ASSERT_EQ(r.decisions.size(), 5u);
   EXPECT_EQ(r.decisions[3].action, "forward");
+}
+
+// Stop never waits, so in a conflict with stop the other command may come after it: it is the
+// conflict's losing half (stop wins), once; the stopping modality itself is heard at once.
+TEST(FusionStop, ACommandFromTheOtherModalityJustAfterAStopLosesToIt) {
+  Core r;
+  EXPECT_EQ(r.gesture(waved("high_arm_wave", 0.8), 0.0), 1u);
+  EXPECT_EQ(r.speech(said("right", 0.97), 1.0), 0u);
+  EXPECT_TRUE(r.noted("conflicts with the stop just forwarded: stop wins"));
+  EXPECT_EQ(r.advance(10.0), 0u);  // not executed later either
+  ASSERT_EQ(r.decisions.size(), 1u);
+  EXPECT_EQ(r.decisions[0].action, "stop");
+
+  Core again;
+  again.speech(said("stop", 0.9), 0.0);
+  again.gesture(waved("side_boxing", 0.9), 1.0);   // the conflict's other half: dropped
+  again.gesture(waved("side_boxing", 0.9), 2.0);   // shown again: meant
+  EXPECT_EQ(again.advance(5.1), 1u);
+  ASSERT_EQ(again.decisions.size(), 2u);
+  EXPECT_EQ(again.decisions[1].action, "right");
+
+  Core same;
+  same.speech(said("stop", 0.9), 0.0);
+  same.speech(said("forward", 0.9), 1.0);  // the same person goes on: not a conflict
+  EXPECT_EQ(same.advance(4.1), 1u);
+  ASSERT_EQ(same.decisions.size(), 2u);
+  EXPECT_EQ(same.decisions[1].action, "forward");
+
+  Core late;
+  late.gesture(waved("high_arm_wave", 0.8), 0.0);
+  late.speech(said("left", 0.9), 3.0);  // exactly a window later: a new command
+  EXPECT_EQ(late.advance(6.1), 1u);
+  ASSERT_EQ(late.decisions.size(), 2u);
+  EXPECT_EQ(late.decisions[1].action, "left");
 }
 
 // --- bad and unknown input -----------------------------------------------------------------
@@ -767,27 +801,27 @@ TEST_F(FusionPlugin, FusesSpeechGestureAndPointingOnTheBusWithTheHostClock) {
   EXPECT_NEAR(seen_[1].confidence, 0.8, 1e-12);
   EXPECT_EQ(seen_[1].modalities, (std::vector<std::string>{"speech", "gesture"}));
 
+  // "Go", then a pointing 20 degrees to the right (seed 000: positive): go, turning -20.
+  say("go", 0.9);
+  run(*rt, 1.0);
+  point(20 * kPi / 180);
+  run(*rt, 0.01);
+  ASSERT_EQ(seen_.size(), 3u);
+  EXPECT_EQ(seen_[2].action, "go");
+  EXPECT_EQ(seen_[2].slots.at("angle"), "-20");
+  EXPECT_EQ(seen_[2].modalities, (std::vector<std::string>{"speech", "pointing"}));
+
   // Stop from a gesture: at once, and the pending command never comes.
   say("left", 0.9);
   run(*rt, 0.5);
   const std::int64_t stop_sent = rt->clock().now_ns();
   wave("high_arm_wave", 0.7);
   run(*rt, 0.01);
-  ASSERT_EQ(seen_.size(), 3u);
-  EXPECT_EQ(seen_[2].action, "stop");
-  EXPECT_LT(seen_[2].stamp - stop_sent, 20'000'000);  // within the 10 ms spun, not a window
-  run(*rt, 5.0);
-  EXPECT_EQ(seen_.size(), 3u);
-
-  // "Go", then a pointing 20 degrees to the right (seed 000: positive): go, turning -20.
-  say("go", 0.9);
-  run(*rt, 1.0);
-  point(20 * kPi / 180);
-  run(*rt, 0.01);
   ASSERT_EQ(seen_.size(), 4u);
-  EXPECT_EQ(seen_[3].action, "go");
-  EXPECT_EQ(seen_[3].slots.at("angle"), "-20");
-  EXPECT_EQ(seen_[3].modalities, (std::vector<std::string>{"speech", "pointing"}));
+  EXPECT_EQ(seen_[3].action, "stop");
+  EXPECT_LT(seen_[3].stamp - stop_sent, 20'000'000);  // within the 10 ms spun, not a window
+  run(*rt, 5.0);
+  EXPECT_EQ(seen_.size(), 4u);
 
   // A gesture it has no entry for is dropped; the instance stays healthy throughout.
   wave("golf_swing", 0.9);

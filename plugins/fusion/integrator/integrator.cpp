@@ -293,6 +293,14 @@ void Integrator::accept(Candidate c, Output& out) {
     stop_now(c, out);
     return;
   }
+  if (last_stop_ && last_stop_->source != c.source && c.at_ns - last_stop_->at_ns < window_ns()) {
+    // The other half of a conflict whose stop went out at once (rule 1 never waits): stop wins.
+    // Only this one command: the person repeating it, or the stopping modality going on, is heard.
+    out.notes.push_back({Note::Level::info, c.what + " (" + std::string(to_string(c.command)) +
+                                                ") conflicts with the stop just forwarded: stop wins, dropped"});
+    last_stop_.reset();
+    return;
+  }
   std::optional<Candidate>& slot = c.source == Source::speech ? speech_ : gesture_;
   if (slot) {
     // The same modality spoke again before the window closed: the earlier command is decided now,
