@@ -599,11 +599,11 @@ TEST(FusionInput, TheGestureOfAPointingIsNotASecondCommand) {
   f::GestureInput g = waved("forward_punch", 0.9);
   g.start_ns = at(99.0);
   g.end_ns = at(101.0);  // the segment holds the pointing
-  EXPECT_EQ(r.gesture(g, 0.5), 0u);
-  EXPECT_TRUE(r.noted("pointing's own movement"));
-  EXPECT_FALSE(r.core.deadline());
+  EXPECT_EQ(r.gesture(g, 0.5), 0u);  // waits: no "go" has used the pointing yet
   EXPECT_EQ(r.speech(said("go", 0.6), 1.0), 1u);  // "go" is not outvoted by it
+  EXPECT_TRUE(r.noted("pointing's own movement"));
   EXPECT_EQ(r.decisions.at(0).action, "go");
+  EXPECT_FALSE(r.core.deadline());  // the gesture is gone with it
   g.start_ns = at(101.5);  // a later segment is a gesture of its own
   g.end_ns = at(103.0);
   r.gesture(g, 2.0);
@@ -616,6 +616,36 @@ TEST(FusionInput, TheGestureOfAPointingIsNotASecondCommand) {
   g.end_ns = at(101.0);
   off.gesture(g, 0.5);
   EXPECT_EQ(off.core.deadline(), at(3.5));
+}
+
+// Go, then a pointing (case 1): the pointing's movement, classified afterwards, is ignored at once.
+// A pointing nobody says "go" to means nothing, so the movement is the gesture it was seen as:
+// a horizontal arm wave holds still long enough to be a pointing too.
+TEST(FusionInput, APointingsMovementIsAGestureWhenNoGoUsesThePointing) {
+  Core r;
+  r.speech(said("go", 0.9), 0.0);
+  EXPECT_EQ(r.pointing(pointed(0.4, 0.9, at(100.5)), 1.0), 1u);
+  f::GestureInput g = waved("forward_punch", 0.9);
+  g.start_ns = at(100.0);
+  g.end_ns = at(101.5);
+  EXPECT_EQ(r.gesture(g, 1.6), 0u);
+  EXPECT_TRUE(r.noted("pointing's own movement"));
+  EXPECT_FALSE(r.core.deadline());
+
+  Core wave;
+  wave.pointing(pointed(-1.2, 0.9, at(100.5)), 0.0);
+  f::GestureInput w = waved("horizontal_arm_wave", 1.0);
+  w.start_ns = at(99.5);
+  w.end_ns = at(102.0);
+  EXPECT_EQ(wave.gesture(w, 1.5), 0u);
+  EXPECT_EQ(wave.advance(4.5), 1u);  // its window closes with no go: executed
+  EXPECT_EQ(wave.decisions.at(0).action, "left");
+
+  Core agree;  // the same movement with the same spoken command fuses as usual
+  agree.pointing(pointed(-1.2, 0.9, at(100.5)), 0.0);
+  agree.gesture(w, 1.5);
+  EXPECT_EQ(agree.speech(said("left", 0.8), 2.0), 1u);
+  EXPECT_EQ(agree.decisions.at(0).modalities, (std::vector<std::string>{"speech", "gesture"}));
 }
 
 TEST(FusionRules, ConflictWonByGoStillWaitsForItsPointing) {

@@ -200,7 +200,8 @@ Output Integrator::speech(const SpeechInput& in, std::int64_t now_ns) {
               what,
               {},
               std::nullopt,
-              {}};
+              {},
+              false};
   const std::string_view used = slot_used_by(c.command);
   for (const auto& [key, value] : in.slots) {
     if (!used.empty() && key == used) {
@@ -244,10 +245,14 @@ Output Integrator::gesture(const GestureInput& in, std::int64_t now_ns) {
     return out;
   }
   // Pointing is itself an arm movement from rest and back: gesture.dtw classifies that segment
-  // too, and its label is not a second command. A stop is never suppressed.
-  if (config_.pointing_suppresses_gesture && found->second != Command::stop && pointing_stamp_ns_ &&
-      in.end_ns > in.start_ns && in.start_ns <= *pointing_stamp_ns_ &&
-      *pointing_stamp_ns_ <= in.end_ns) {
+  // too. When a "go" has used the pointing, the label is not a second command; while no go has,
+  // the movement may still be meant as this gesture (a horizontal arm wave holds still long
+  // enough to point), so it waits like any gesture and is dropped only if a go claims the
+  // pointing within its window. A stop is never suppressed.
+  const bool holds_pointing = config_.pointing_suppresses_gesture && found->second != Command::stop &&
+                              pointing_stamp_ns_ && in.end_ns > in.start_ns &&
+                              in.start_ns <= *pointing_stamp_ns_ && *pointing_stamp_ns_ <= in.end_ns;
+  if (holds_pointing && !pointing_) {
     out.notes.push_back(
         {Note::Level::info, what + " ignored: its segment is the pointing's own movement"});
     return out;
@@ -260,7 +265,8 @@ Output Integrator::gesture(const GestureInput& in, std::int64_t now_ns) {
                    what,
                    {},
                    std::nullopt,
-                   in.distribution},
+                   in.distribution,
+                   holds_pointing},
          out);
   if ((speech_ || gesture_) && now_ns >= deadline_ns_) expire(out);
   return out;
@@ -340,6 +346,11 @@ void Integrator::stop_now(const Candidate& c, Output& out) {
 }
 
 void Integrator::decide(Output& out) {
+  if (speech_ && gesture_ && gesture_->pointing_movement && speech_->command == Command::go_there &&
+      pointing_ && fresh(pointing_->at_ns, speech_->at_ns)) {
+    out.notes.push_back({Note::Level::info, gesture_->what + " ignored: its segment is the pointing's own movement"});
+    gesture_.reset();
+  }
   if (speech_ && gesture_) resolve_conflict(out);
   if (speech_ && !gesture_ && is_complementary(speech_->command)) try_complement(out);
 }

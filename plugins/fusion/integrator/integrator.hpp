@@ -124,6 +124,7 @@ class Integrator {
     Slots slots;                        // speech: validated distance / angle
     std::optional<double> azimuth_deg;  // speech: speaker_azimuth slot
     std::vector<std::pair<std::string, double>> distribution;  // gesture
+    bool pointing_movement = false;  // gesture: its segment holds a pointing no "go" has used yet
   };
   struct Timed {
     double value;  // rad
