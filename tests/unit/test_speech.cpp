@@ -340,6 +340,31 @@ TEST_F(SpeechDecoding, SharedGoForwardRecording) {
   EXPECT_EQ(m.at("unit"), "meters");
 }
 
+// A fresh recogniser's cepstral mean is the model's, not the microphone's: while it is cold each
+// utterance is decoded twice, and the answer is the second pass — exactly what a recogniser
+// that had already heard the same audio once gives.
+TEST(SpeechRecognizer, ColdStartDecodesAnUtteranceAgainWithTheMovedMean) {
+  if (!model_installed()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  TempDir dir;
+  const auto words = espeak(dir, "turn left", "en-us", 140);
+  if (!words) GTEST_SKIP() << "espeak-ng is not installed";
+  speech::RecognizerOptions twice = options_for(movement());
+  ASSERT_GT(twice.cold_redecode_s, 0);  // the default
+  speech::RecognizerOptions once = twice;
+  once.cold_redecode_s = 0;
+  speech::Recognizer cold(twice), warmed(once);
+  const auto first = decode(cold, movement(), *words);
+  decode(warmed, movement(), *words);  // heard once: the mean has moved
+  const auto second = decode(warmed, movement(), *words);
+  ASSERT_EQ(first.size(), 1u);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(first[0].recognition.text, second[0].recognition.text);
+  EXPECT_DOUBLE_EQ(first[0].recognition.margin, second[0].recognition.margin);
+  // Word times are the second pass's, still counted from the utterance's start.
+  ASSERT_FALSE(first[0].recognition.words.empty());
+  EXPECT_NEAR(first[0].recognition.words.front().start_s, second[0].recognition.words.front().start_s, 1e-9);
+}
+
 // --- the plugin on the bus -------------------------------------------------------------------
 
 class SpeechPlugin : public ::testing::Test {

@@ -32,7 +32,7 @@ constexpr const char* kUsage =
     R"(usage: beckon eval speech --grammar GRAMMAR --labels LABELS.tsv [--root DIR] [--json] [--plot PNG]
                           [--threshold T] [--background N] [--background-distance D]
                           [--calibration A,B] [--model DIR]
-                          [--verbose] [--calibrate]
+                          [--verbose] [--calibrate] [--cold] [--redecode S]
 Decodes every file in LABELS.tsv ("relative/path<TAB>expected words", paths relative to --root,
 default the labels file's folder) with speech.pocketsphinx's endpointer, grammar decoder and
 confidence, and compares with the expected words. An expected text the grammar cannot produce,
@@ -46,6 +46,10 @@ matrix, the real-time factor and the latency from end of speech to intent (p50, 
   --background-distance D  phone edits a background word keeps from grammar words (default 3)
   --calibration SLOPE,OFFSET  the confidence map to use (default: speech.pocketsphinx's)
   --calibrate   also fit the confidence map (logistic regression on this set) and print it
+  --cold        a fresh recogniser per file: every file is the first utterance after a start
+                (by default one recogniser hears them all, its cepstral mean adapting as live)
+  --redecode S  decode utterances twice until S s of audio were heard (default 5, the plugin's
+                cold_redecode; 0 = never)
 A listed file that cannot be read (missing, corrupt, truncated, unsupported format) is named on
 stderr, left out of the scores and listed under "unreadable".
 Exit codes: 0 done, 2 bad input (grammar error, unreadable labels, no readable file).
@@ -112,7 +116,8 @@ std::pair<double, double> fit_calibration(const std::vector<std::pair<double, bo
 
 int run(int argc, char** argv) {
   std::string grammar_path, labels_path, root, plot_path, model;
-  bool json = false, verbose = false, calibrate = false;
+  bool json = false, verbose = false, calibrate = false, cold = false;
+  double redecode_s = speech::RecognizerOptions{}.cold_redecode_s;
   double threshold = 0.5;
   int background = 100;
   int background_distance = speech::RecognizerOptions{}.background_min_distance;
@@ -140,6 +145,8 @@ int run(int argc, char** argv) {
     else if (a == "--json") json = true;
     else if (a == "--verbose") verbose = true;
     else if (a == "--calibrate") calibrate = true;
+    else if (a == "--cold") cold = true;
+    else if (a == "--redecode") redecode_s = std::stod(value());
     else if (a == "--help" || a == "-h") {
       std::cout << kUsage;
       return 0;
@@ -176,7 +183,8 @@ int run(int argc, char** argv) {
   options.background_words = background;
   options.calibration = calibration;
   options.background_min_distance = background_distance;
-  speech::Recognizer recognizer(options);
+  options.cold_redecode_s = redecode_s;
+  std::optional<speech::Recognizer> shared_recognizer(std::in_place, options);
   const auto complete = [&g](const std::string& partial) { return !partial.empty() && g.match(partial).matched; };
 
   std::vector<Outcome> outcomes;
@@ -194,7 +202,8 @@ int run(int argc, char** argv) {
       if (pcm.channels != 1) pcm = beckon::audio::downmix_to_mono(pcm);
       if (pcm.sample_rate != 16000) pcm = beckon::audio::resample(pcm, 16000);
       audio_s += pcm.duration_s();
-      speech::StreamRecognizer stream(recognizer, {}, complete);
+      if (cold) shared_recognizer.emplace(options);
+      speech::StreamRecognizer stream(*shared_recognizer, {}, complete);
       std::vector<speech::StreamResult> results;
       const auto started = std::chrono::steady_clock::now();
       const std::span<const std::int16_t> all(pcm.samples);
@@ -275,7 +284,7 @@ int run(int argc, char** argv) {
   report["in_grammar"] = Json(static_cast<std::int64_t>(in_grammar));
   report["out_of_grammar"] = Json(static_cast<std::int64_t>(items.size()) - in_grammar);
   report["threshold"] = Json(threshold);
-  report["background_words"] = Json(static_cast<std::int64_t>(recognizer.background_vocabulary().size()));
+  report["background_words"] = Json(static_cast<std::int64_t>(shared_recognizer->background_vocabulary().size()));
   report["rtf"] = Json(rtf);
   report["latency_ms_p50"] = Json(p50);
   report["latency_ms_p95"] = Json(p95);

@@ -236,6 +236,9 @@ struct Recognizer::Impl {
   std::set<std::string> background_set;
   std::uint64_t samples_fed = 0;  // since the decoder's stream began
   int first_frame = 0;            // stream frame at which the utterance began
+  double decoded_s = 0;           // audio decoded so far (the mean is cold below cold_redecode_s)
+  std::vector<std::int16_t> utterance;  // this utterance's audio, kept while the mean is cold
+  bool cold() const { return decoded_s < options.cold_redecode_s && options.keyphrases.empty(); }
 
   bool in_utterance = false;
 
@@ -362,6 +365,7 @@ void Recognizer::feed(std::span<const std::int16_t> mono) {
   Impl& m = *impl_;
   if (!m.in_utterance || mono.empty()) return;
   m.samples_fed += mono.size();
+  if (m.cold()) m.utterance.insert(m.utterance.end(), mono.begin(), mono.end());
   if (ps_process_raw(m.grammar.get(), mono.data(), mono.size(), FALSE, FALSE) < 0)
     throw SpeechError("pocketsphinx failed to process audio");
 }
@@ -378,6 +382,7 @@ void Recognizer::abort() {
   if (!m.in_utterance) return;
   ps_end_utt(m.grammar.get());
   m.in_utterance = false;
+  m.utterance.clear();
 }
 
 namespace {
@@ -401,6 +406,18 @@ Recognition Recognizer::end() {
   m.in_utterance = false;
   const double frame_s = 0.01;  // pocketsphinx's frame rate (-frate 100)
   ps_end_utt(m.grammar.get());
+  if (!m.utterance.empty()) {
+    // Cold mean: the pass above moved it towards this microphone; decode the same audio again.
+    const std::vector<std::int16_t> audio = std::move(m.utterance);
+    m.utterance.clear();
+    if (ps_start_utt(m.grammar.get()) < 0) throw SpeechError("pocketsphinx could not start an utterance");
+    m.first_frame = static_cast<int>(m.samples_fed / (m.options.sample_rate / 100));
+    m.samples_fed += audio.size();
+    if (ps_process_raw(m.grammar.get(), audio.data(), audio.size(), FALSE, FALSE) < 0)
+      throw SpeechError("pocketsphinx failed to process audio");
+    ps_end_utt(m.grammar.get());
+    m.decoded_s += static_cast<double>(audio.size()) / m.options.sample_rate;
+  }
   const Decoded best = read_result(m.grammar.get(), frame_s, m.first_frame);
   r.words = best.words;
   r.speech_frames = best.speech_frames;

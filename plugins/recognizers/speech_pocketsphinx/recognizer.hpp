@@ -44,6 +44,10 @@ struct RecognizerOptions {
   int nbest = 5;
   std::vector<std::pair<std::string, std::string>> pronunciations;  // extra word -> "PH ON ES"
   int sample_rate = 16000;
+  // Live cepstral mean normalisation starts from the model's mean, which is far from a new
+  // microphone's: until this much audio has been decoded, each utterance is decoded twice, the
+  // first pass only moving the mean. 0 = never.
+  double cold_redecode_s = 5.0;
 };
 
 struct RecognizedWord {

@@ -74,6 +74,9 @@ class SpeechPocketsphinx : public beckon::Plugin {
          Param::real("min_level_db", -55, "quieter frames are never speech").range(-100, 0).unit("dBFS"),
          Param::integer("channel", 0, "channel of multichannel audio to decode").range(0, 63),
          Param::integer("nbest", 5, "hypotheses per utterance (1 = best only)").range(1, 20),
+         Param::real("cold_redecode", speech::RecognizerOptions{}.cold_redecode_s,
+                     "until this much audio was decoded, each utterance is decoded twice (the cepstral "
+                     "mean starts far from a new microphone); 0 = never").range(0, 600).unit("s"),
          Param::list("pronunciations", beckon::Json::array(),
                      "extra dictionary entries, each \"word PH ON ES\" (CMU phones)"),
          Param::real("mute_tail_ms", 300, "keep ignoring audio this long after the robot stopped speaking")
@@ -100,6 +103,7 @@ class SpeechPocketsphinx : public beckon::Plugin {
     options.background_min_distance = static_cast<int>(param<std::int64_t>("background_min_distance"));
     options.calibration = {param<double>("calibration_slope"), param<double>("calibration_offset")};
     options.nbest = static_cast<int>(param<std::int64_t>("nbest"));
+    options.cold_redecode_s = param<double>("cold_redecode");
     for (const std::string& entry : param<std::vector<std::string>>("pronunciations")) {
       const auto space = entry.find(' ');
       if (space == std::string::npos || space == 0)
