@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include <filesystem>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -49,11 +50,20 @@ inline void fill_joints(beckon_msg_Skeleton& msg, const SkeletonFrame& f) {
   skeleton::assign_joints(msg, names, values);
 }
 
-// The Skeleton samples of a beckon recording as frames with their recorded times (ns); other
-// samples are skipped. Throws recording::RecordingError naming the file and line.
-inline std::vector<std::pair<SkeletonFrame, std::int64_t>> recorded_skeletons(const std::filesystem::path& file) {
+// One Skeleton sample of a recording: the frame, when it was seen (ns) and the clip it belongs
+// to (replayed sets and scenarios mark their clips; live recordings leave clip_id empty).
+struct RecordedSkeleton {
+  SkeletonFrame frame;
+  std::int64_t t_ns = 0;
+  std::string clip_id, label;
+  bool end_of_clip = false;
+};
+
+// The Skeleton samples of a beckon recording; other samples are skipped. Throws
+// recording::RecordingError naming the file and line.
+inline std::vector<RecordedSkeleton> recorded_skeleton_samples(const std::filesystem::path& file) {
   recording::Reader reader(file);
-  std::vector<std::pair<SkeletonFrame, std::int64_t>> out;
+  std::vector<RecordedSkeleton> out;
   while (const auto s = reader.next()) {
     if (s->type != MsgTraits<beckon_msg_Skeleton>::name) continue;
     Sample<beckon_msg_Skeleton> msg;
@@ -62,9 +72,17 @@ inline std::vector<std::pair<SkeletonFrame, std::int64_t>> recorded_skeletons(co
     } catch (const JsonError& e) {
       throw recording::RecordingError(file.string() + ":" + std::to_string(s->line) + ": " + e.what());
     }
-    out.emplace_back(frame_of(*msg), s->t_ns);
+    out.push_back({frame_of(*msg), s->t_ns, std::string(str(msg->clip_id)), std::string(str(msg->label)),
+                   msg->end_of_clip});
   }
   if (out.empty()) throw recording::RecordingError(file.string() + ": the recording holds no Skeleton samples");
+  return out;
+}
+
+// The same, as frames with their recorded times (ns).
+inline std::vector<std::pair<SkeletonFrame, std::int64_t>> recorded_skeletons(const std::filesystem::path& file) {
+  std::vector<std::pair<SkeletonFrame, std::int64_t>> out;
+  for (const RecordedSkeleton& r : recorded_skeleton_samples(file)) out.emplace_back(r.frame, r.t_ns);
   return out;
 }
 

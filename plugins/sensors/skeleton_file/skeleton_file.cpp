@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "beckon/plugin.hpp"
 #include "beckon/recording.hpp"
@@ -20,9 +21,16 @@ struct Clip {
   std::string label;  // empty when unknown
 };
 
+// The clip a recorded frame says it belongs to (empty clip_id: between clips).
+struct ClipMark {
+  std::string clip_id, label;
+  bool end_of_clip = false;
+};
+
 struct TimedFrame {
   SkeletonFrame frame;
-  std::int64_t offset_ns;  // from the clip's first frame
+  std::int64_t offset_ns;        // from the clip's first frame
+  std::optional<ClipMark> mark;  // recordings that mark their clips
 };
 
 bool is_recording(const fs::path& p) { return p.extension() == ".jsonl" || p.extension() == ".json"; }
@@ -141,13 +149,18 @@ class SkeletonFile : public beckon::Plugin {
   std::vector<TimedFrame> load(const Clip& clip) const {
     std::vector<TimedFrame> out;
     if (is_recording(clip.file)) {
-      const auto recorded = recorded_skeletons(clip.file);
-      for (const auto& [frame, t] : recorded) out.push_back({frame, t - recorded.front().second});
+      const auto recorded = recorded_skeleton_samples(clip.file);
+      // A recording that marks its own clips (a scenario, a replayed set) keeps them; otherwise
+      // the whole recording is one clip, as an MSR file is.
+      const bool marked = std::any_of(recorded.begin(), recorded.end(), [](const auto& r) { return !r.clip_id.empty(); });
+      for (const RecordedSkeleton& r : recorded)
+        out.push_back({r.frame, r.t_ns - recorded.front().t_ns,
+                       marked ? std::optional<ClipMark>(ClipMark{r.clip_id, r.label, r.end_of_clip}) : std::nullopt});
     } else {
       const MsrClip msr = read_msr_clip(clip.file);
       const double period_ns = 1e9 / fps_;
       for (std::size_t i = 0; i < msr.frames.size(); ++i)
-        out.push_back({msr.frames[i], static_cast<std::int64_t>(static_cast<double>(i) * period_ns)});
+        out.push_back({msr.frames[i], static_cast<std::int64_t>(static_cast<double>(i) * period_ns), std::nullopt});
     }
     return out;
   }
@@ -178,7 +191,8 @@ class SkeletonFile : public beckon::Plugin {
   void send_frame() {
     const TimedFrame& f = frames_[next_frame_];
     const bool last = next_frame_ + 1 == frames_.size();
-    publish(f.frame, current_.file.string(), current_.label, last);
+    if (f.mark) publish(f.frame, f.mark->clip_id, f.mark->label, f.mark->end_of_clip);
+    else publish(f.frame, current_.file.string(), current_.label, last);
     ++next_frame_;
     if (!last) {
       std::int64_t delay = 0;
