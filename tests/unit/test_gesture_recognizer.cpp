@@ -209,6 +209,32 @@ std::vector<Template> constructed_templates(const FeatureOptions& o, int per_cla
   return out;
 }
 
+// Each "person" repeats a gesture almost exactly, and people differ: the threshold for a new
+// person must come from the other people's templates, not from a person's own repetitions.
+TEST(TemplateDatabase, TheRejectDistanceForNewPeopleComparesAcrossSubjects) {
+  const FeatureOptions o;
+  std::vector<Template> templates;
+  std::vector<int> subjects;
+  for (int person = 1; person <= 3; ++person)
+    for (int repetition = 0; repetition < 2; ++repetition)
+      for (const auto& [label, right, left] : {std::tuple{"right", 1.0, 0.0}, std::tuple{"left", 0.0, 1.0}}) {
+        std::vector<SkeletonFrame> clip;
+        const int frames = 20 + 6 * person;  // people differ in speed...
+        for (int i = 0; i < frames; ++i) {
+          const double a = (80 + 20 * person + 0.5 * repetition) * std::sin(std::numbers::pi * i / (frames - 1));
+          clip.push_back(body(right * a, left * a));  // ...and size; a repetition barely at all
+        }
+        templates.push_back({label, features(clip, o)});
+        subjects.push_back(person);
+      }
+  const double own = suggested_reject_distance(templates, {});
+  const double others = suggested_reject_distance(templates, subjects, {});
+  EXPECT_GT(others, 3 * own) << own << " " << others;
+  // Unknown subjects (0) or a single subject: the plain leave-one-out threshold.
+  EXPECT_DOUBLE_EQ(suggested_reject_distance(templates, std::vector<int>(templates.size(), 0), {}), own);
+  EXPECT_DOUBLE_EQ(suggested_reject_distance(templates, std::vector<int>(templates.size(), 2), {}), own);
+}
+
 TEST(TemplateDatabase, SavesAndLoadsBitIdentically) {
   test::TempDir dir;
   TemplateDatabase db;

@@ -174,11 +174,19 @@ TemplateDatabase load_database(const fs::path& path) {
 
 double suggested_reject_distance(const std::vector<Template>& templates, const DtwOptions& dtw_options,
                                  double quantile, double margin) {
+  return suggested_reject_distance(templates, {}, dtw_options, quantile, margin);
+}
+
+double suggested_reject_distance(const std::vector<Template>& templates, const std::vector<int>& subjects,
+                                 const DtwOptions& dtw_options, double quantile, double margin) {
+  const bool by_subject = subjects.size() == templates.size() &&
+                          std::any_of(subjects.begin(), subjects.end(), [&](int s) { return s != subjects.front(); }) &&
+                          std::none_of(subjects.begin(), subjects.end(), [](int s) { return s == 0; });
   std::vector<double> nearest_same;
   for (std::size_t i = 0; i < templates.size(); ++i) {
     double best = kInfinity;
     for (std::size_t j = 0; j < templates.size(); ++j)
-      if (j != i && templates[j].label == templates[i].label)
+      if (j != i && templates[j].label == templates[i].label && (!by_subject || subjects[j] != subjects[i]))
         best = std::min(best, dtw_bounded(templates[i].sequence, templates[j].sequence, dtw_options, best));
     if (std::isfinite(best)) nearest_same.push_back(best);
   }

@@ -50,5 +50,10 @@ MsrJoint parse_origin(const std::string& name);          // throws std::invalid_
 // same class (leave-one-out), the given quantile of those, times margin. 0 with too few templates.
 double suggested_reject_distance(const std::vector<Template>& templates, const DtwOptions& dtw,
                                  double quantile = 0.95, double margin = 1.25);
+// The same for a new person: with every template's subject known (none 0, at least two), the
+// nearest template of the same class is sought among the *other* subjects' only, as a new person
+// is compared with templates of people who are not them.
+double suggested_reject_distance(const std::vector<Template>& templates, const std::vector<int>& subjects,
+                                 const DtwOptions& dtw, double quantile = 0.95, double margin = 1.25);
 
 }  // namespace beckon::gesture
