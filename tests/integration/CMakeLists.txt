@@ -67,6 +67,8 @@ beckon_integration_test(SpeechDeployment.ASpokenCommandDrivesTheRobot 150 speech
 beckon_integration_test(TurtleBotSim.ASpokenCommandAloneIsExecutedAfterTheWindow 200 speech)
 beckon_integration_test(Scenarios.TableOneCasesAllPass 300 speech)
 beckon_integration_test(Scenarios.AWrongExpectationFailsAndABrokenFileIsNamed 150 speech)
+beckon_integration_test(Scenarios.TheRepositoryMadeDemoSessionPassesAndDrawsItsPath 250 speech)
+beckon_integration_test(Scenarios.GeneratedFromTheSharedRecordingsForOneSubject 700 speech)
 
 # gestures: train, eval, skeleton.file -> gesture.dtw, record and replay
 beckon_integration_test(Gestures.TrainInfoAndEvalOnTrainTestFolders 60)

@@ -226,5 +226,53 @@ TEST(Scenarios, AWrongExpectationFailsAndABrokenFileIsNamed) {
   EXPECT_NE(bad.err.find("at must be a number"), std::string::npos) << bad.err;
 }
 
+// The README demo without ../shared: the whole session passes and its path picture is written.
+TEST(Scenarios, TheRepositoryMadeDemoSessionPassesAndDrawsItsPath) {
+  if (!have_espeak() || !have_model()) GTEST_SKIP() << "espeak-ng or pocketsphinx-en-us is not installed";
+  TempDir dir;
+  SpawnOptions options;
+  options.env = {"BECKON_SCENARIO_DOMAIN=" + std::to_string(domain::kScenarioDemo)};
+  const RunResult r = beckon({"eval", "scenario", (kSourceDir / "configs/scenarios/demo.yaml").string(), "--show",
+                              "--plot", (dir / "plots").string()},
+                             dir, 200, options);
+  EXPECT_EQ(r.exit.code, 0) << r.description << r.out << r.err;
+  EXPECT_NE(r.out.find("PASS  demo/session"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("fusion: command go angle=-40"), std::string::npos) << r.out;  // --show: the deployment's story
+  EXPECT_NE(r.out.find("base: stop at pose"), std::string::npos) << r.out;
+  const fs::path png = dir / "plots/demo/session.png";
+  ASSERT_TRUE(fs::exists(png)) << r.out;
+  std::ifstream in(png, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  EXPECT_GT(fs::file_size(png), 10'000u);
+}
+
+// The generated real-data set for one subject (leave that subject out): every group is there and
+// the run is scored. The floor guards against regressions; the full figure is in docs/results.md.
+TEST(Scenarios, GeneratedFromTheSharedRecordingsForOneSubject) {
+  if (!have_model()) GTEST_SKIP() << "pocketsphinx-en-us is not installed";
+  const fs::path shared = kSourceDir / "../shared/data";
+  if (!fs::is_directory(shared / "speech/robotwords") || !fs::is_directory(shared / "skeleton/msr-action3d"))
+    GTEST_SKIP() << "the shared recordings (" << shared << ") are absent";
+  TempDir dir;
+  const RunResult g = beckon({"scenario", "generate", "--speech", (shared / "speech").string(), "--skeleton",
+                              (shared / "skeleton/msr-action3d").string(), "-o", (dir / "gen").string(),
+                              "--test-subjects", "9"},
+                             dir, 120);
+  ASSERT_EQ(g.exit.code, 0) << g.description << g.err;
+  ASSERT_TRUE(fs::exists(dir / "gen/s09/generated.yaml")) << g.out;
+  SpawnOptions options;
+  options.env = {"BECKON_SCENARIO_DOMAIN=" + std::to_string(domain::kScenarioGenerated)};  // and the next one
+  const RunResult r = beckon({"eval", "scenario", (dir / "gen/s09/generated.yaml").string(), "--json", "--jobs", "2"},
+                             dir, 600, options);
+  EXPECT_TRUE(r.exit.code == 0 || r.exit.code == 1) << r.description << r.err;  // 1: a case failed
+  const Json report = Json::parse(r.out);
+  EXPECT_GE(report.at("n").as_int(), 40);
+  for (const char* group : {"agreeing", "conflicting", "complementary", "distractor"})
+    EXPECT_GT(report.at("groups").at(group).at("n").as_int(), 0) << group;
+  EXPECT_GE(report.at("accuracy").as_double(), 0.85) << r.out;
+}
+
 }  // namespace
 }  // namespace beckon::itest

@@ -222,6 +222,51 @@ TEST(ScenarioTracks, AudioAndSkeletonTracksPlaceEventsAtTheirTimes) {
   }
 }
 
+// A session puts the cases one after another on the frame grid, 5 s apart here, and slicing the
+// observations by the starts gives each case what happened in its stretch.
+TEST(ScenarioTracks, ASessionPlaysTheCasesInTurnAndSlicesTheirObservations) {
+  TempDir dir;
+  const Scenario s = read_scenario(scenario_file(dir, R"(
+  - name: a
+    events: [{at: 0.5, point: 20, hold: 1}]
+    expect: []
+  - name: b
+    events: [{at: 0.2, gesture: side_boxing}]
+    expect: []
+)"));
+  const Session session = write_session(s, 5.0, dir.path() / "session");
+  ASSERT_EQ(session.starts.size(), 2u);
+  EXPECT_DOUBLE_EQ(session.starts[0], 0);
+  const double a_end = 0.5 + 0.8 + 1.0 + 1.0;  // start, raise + hold + lower (on the grid), tail
+  EXPECT_NEAR(session.starts[1], a_end + 5.0, 0.1);
+  EXPECT_NEAR(std::fmod(session.starts[1] * kSkeletonRate + 1e-9, 1.0), 0.0, 1e-6);
+  const auto frames = gesture::recorded_skeletons(session.tracks.skeleton);
+  for (std::size_t k = 1; k < frames.size(); ++k)
+    ASSERT_NEAR(double(frames[k].second - frames[k - 1].second) * 1e-9, 1 / kSkeletonRate, 1e-3) << k;
+  EXPECT_NEAR(frames.back().second * 1e-9, session.tracks.duration_s, 0.07);
+
+  Observed all;
+  Command early, late;
+  early.t_s = 1.0, early.action = "left";
+  late.t_s = session.starts[1] + 2, late.action = "right";
+  all.commands = {early, late};
+  all.heard = {"left 'left' (0.90)"};
+  all.heard_at = {{1.0, 0.9}};
+  all.seen = {"side_boxing (0.80)"};
+  all.seen_at = {{session.starts[1] + 1.9, 0.8}};
+  all.path = {{0.5, 0, 0, 0}, {session.starts[1] + 3, 1, 2, 0.5}};
+  const Observed first = slice(all, session.starts[0], session.starts[1]);
+  const Observed second = slice(all, session.starts[1], 1e18);
+  ASSERT_EQ(first.commands.size(), 1u);
+  EXPECT_EQ(first.commands[0].action, "left");
+  EXPECT_DOUBLE_EQ(first.best_intent_confidence, 0.9);
+  EXPECT_DOUBLE_EQ(first.best_gesture_confidence, -1);
+  ASSERT_EQ(second.commands.size(), 1u);
+  EXPECT_EQ(second.commands[0].action, "right");
+  EXPECT_EQ(second.seen, std::vector<std::string>{"side_boxing (0.80)"});
+  EXPECT_DOUBLE_EQ(*second.y, 2);
+}
+
 // --- verdicts ----------------------------------------------------------------------------
 
 Command command(std::string action, std::vector<std::string> modalities, double confidence = 0.9) {

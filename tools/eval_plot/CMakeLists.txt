@@ -1,4 +1,5 @@
-# Confusion-matrix pictures for the evaluators (beckon eval speech, beckon eval gestures).
+# Confusion-matrix pictures for the evaluators (beckon eval speech, beckon eval gestures) and the
+# picture of the path a robot drove.
 # Debian's libopencv-{core,imgproc,imgcodecs}-dev ship no CMake package (that comes with the
 # much larger libopencv-dev), so the three libraries are found directly; OpenCV's headers stay
 # private to this library.
@@ -7,7 +8,7 @@ foreach(module core imgproc imgcodecs)
   find_library(OPENCV_${module}_LIBRARY NAMES opencv_${module} REQUIRED)
   list(APPEND OPENCV_PLOT_LIBRARIES ${OPENCV_${module}_LIBRARY})
 endforeach()
-add_library(beckon_eval_plot STATIC confusion_plot.cpp)
+add_library(beckon_eval_plot STATIC confusion_plot.cpp path_plot.cpp)
 target_include_directories(beckon_eval_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(beckon_eval_plot SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(beckon_eval_plot PRIVATE ${OPENCV_PLOT_LIBRARIES})

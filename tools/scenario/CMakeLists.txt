@@ -6,7 +6,7 @@ target_link_libraries(beckon_scenario PUBLIC beckon_dtw beckon_sdk PRIVATE becko
 target_compile_options(beckon_scenario PRIVATE ${BECKON_WARNINGS})
 
 add_executable(beckon-eval-scenario eval_scenario.cpp)
-target_link_libraries(beckon-eval-scenario PRIVATE beckon_scenario Threads::Threads)
+target_link_libraries(beckon-eval-scenario PRIVATE beckon_scenario beckon_eval_plot Threads::Threads)
 target_compile_options(beckon-eval-scenario PRIVATE ${BECKON_WARNINGS})
 install(TARGETS beckon-eval-scenario RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

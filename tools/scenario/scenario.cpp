@@ -392,6 +392,8 @@ namespace {
 struct TimedFrame {
   double t_s;
   SkeletonFrame frame;
+  std::string clip_id, label;  // frames of a clip or synthetic gesture; empty in between
+  bool end_of_clip = false;
 };
 
 std::vector<TimedFrame> clip_frames(const Event& e) {
@@ -399,10 +401,11 @@ std::vector<TimedFrame> clip_frames(const Event& e) {
   try {
     if (e.file.extension() == ".jsonl") {
       const auto recorded = gesture::recorded_skeletons(e.file);
-      for (const auto& [frame, t] : recorded) out.push_back({(t - recorded.front().second) * 1e-9, frame});
+      for (const auto& [frame, t] : recorded) out.push_back({(t - recorded.front().second) * 1e-9, frame, "", "", false});
     } else {
       const gesture::MsrClip clip = gesture::read_msr_clip(e.file);
-      for (std::size_t i = 0; i < clip.frames.size(); ++i) out.push_back({double(i) / kSkeletonRate, clip.frames[i]});
+      for (std::size_t i = 0; i < clip.frames.size(); ++i)
+        out.push_back({double(i) / kSkeletonRate, clip.frames[i], "", "", false});
     }
   } catch (const std::exception& x) {
     throw ScenarioError(e.where + ": skeleton: " + x.what());
@@ -419,9 +422,9 @@ std::vector<TimedFrame> point_frames(const Event& e, const SkeletonFrame& body) 
   for (int i = 0; i < count; ++i) {
     const double t = i / kSkeletonRate;
     const double amount = t < kRaise ? t / kRaise : t > kRaise + e.hold_s ? (total - t) / kRaise : 1.0;
-    out.push_back({t, pointing_pose(body, e.angle_deg, amount)});
+    out.push_back({t, pointing_pose(body, e.angle_deg, amount), "", "", false});
   }
-  out.push_back({count / kSkeletonRate, body});  // back in the pose it started from
+  out.push_back({count / kSkeletonRate, body, "", "", false});  // back in the pose it started from
   return out;
 }
 
@@ -475,7 +478,16 @@ void write_wav(const fs::path& file, const std::vector<std::int16_t>& samples) {
 
 }  // namespace
 
-Tracks write_tracks(const Case& c, double tail_s, const fs::path& dir) {
+namespace {
+
+// One case's input before it is written: speech clips at their times and the skeleton frames.
+struct CaseTrack {
+  std::vector<std::pair<double, audio::Pcm16>> speech;
+  std::vector<TimedFrame> frames;
+  double duration_s = 0;
+};
+
+CaseTrack build_track(const Case& c, double tail_s, const fs::path& dir) {
   fs::create_directories(dir);
   std::vector<std::pair<double, audio::Pcm16>> speech;
   std::vector<const Event*> moves;  // skeleton events, sorted by start below
@@ -505,7 +517,7 @@ Tracks write_tracks(const Case& c, double tail_s, const fs::path& dir) {
   std::vector<TimedFrame> timeline;
   const auto hold_until = [&](double until) {
     double t = timeline.empty() ? 0.0 : timeline.back().t_s + 1 / kSkeletonRate;
-    for (; t < until - 1e-9; t += 1 / kSkeletonRate) timeline.push_back({t, body});
+    for (; t < until - 1e-9; t += 1 / kSkeletonRate) timeline.push_back({t, body, "", "", false});
   };
   for (const Event* e : moves) {
     if (!timeline.empty() && e->at_s < timeline.back().t_s - 1e-9)
@@ -519,24 +531,52 @@ Tracks write_tracks(const Case& c, double tail_s, const fs::path& dir) {
       frames = point_frames(*e, body);
     } else if (e->kind == Event::Kind::gesture) {
       const auto made = synthetic_gesture(e->gesture, body, e->variant);
-      for (std::size_t i = 0; i < made.size(); ++i) frames.push_back({double(i) / kSkeletonRate, made[i]});
+      for (std::size_t i = 0; i < made.size(); ++i) frames.push_back({double(i) / kSkeletonRate, made[i], "", "", false});
     } else {
       frames = clip_frames(*e);
     }
-    for (const TimedFrame& f : frames) timeline.push_back({start + f.t_s, f.frame});
+    // Clips and synthetic gestures are marked as clips (gesture.dtw's `segmentation: clips`
+    // then takes each as one gesture, as a pre-segmented set is meant to be read).
+    const bool is_clip = e->kind == Event::Kind::skeleton || e->kind == Event::Kind::gesture;
+    const std::string clip_id = e->kind == Event::Kind::gesture ? "synthetic " + e->gesture : e->file.filename().string();
+    std::string label = e->kind == Event::Kind::gesture ? e->gesture : "";
+    if (const auto m = gesture::parse_msr_name(e->file); m && e->kind == Event::Kind::skeleton)
+      label = gesture::msr_action_name(m->action);
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      timeline.push_back({start + frames[i].t_s, frames[i].frame, is_clip ? clip_id : "", is_clip ? label : "",
+                          is_clip && i + 1 == frames.size()});
     body = frames.back().frame;  // the person stays in the clip's last pose
     end = std::max(end, timeline.back().t_s);
   }
-  Tracks tracks;
-  tracks.duration_s = end + tail_s;
-  hold_until(tracks.duration_s);
+  CaseTrack track;
+  track.duration_s = end + tail_s;
+  hold_until(track.duration_s);
+  track.speech = std::move(speech);
+  track.frames = std::move(timeline);
+  return track;
+}
 
+// The cases one after another, case i from starts[i]; between them the last pose is held.
+Tracks write_files(const std::vector<CaseTrack>& cases, const std::vector<double>& starts, const fs::path& dir) {
+  fs::create_directories(dir);
+  Tracks tracks;
+  tracks.duration_s = starts.back() + cases.back().duration_s;
   std::vector<std::int16_t> samples(static_cast<std::size_t>(std::ceil(tracks.duration_s * kAudioRate)), 0);
-  for (const auto& [at, pcm] : speech) {
-    const auto offset = static_cast<std::size_t>(std::llround(at * kAudioRate));
-    for (std::size_t i = 0; i < pcm.samples.size() && offset + i < samples.size(); ++i)
-      samples[offset + i] = static_cast<std::int16_t>(
-          std::clamp(int(samples[offset + i]) + int(pcm.samples[i]), -32768, 32767));  // overlapping speech adds
+  std::vector<TimedFrame> timeline;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    for (const auto& [at, pcm] : cases[i].speech) {
+      const auto offset = static_cast<std::size_t>(std::llround((starts[i] + at) * kAudioRate));
+      for (std::size_t k = 0; k < pcm.samples.size() && offset + k < samples.size(); ++k)
+        samples[offset + k] = static_cast<std::int16_t>(
+            std::clamp(int(samples[offset + k]) + int(pcm.samples[k]), -32768, 32767));  // overlapping speech adds
+    }
+    if (!timeline.empty())
+      for (double t = timeline.back().t_s + 1 / kSkeletonRate; t < starts[i] - 1e-9; t += 1 / kSkeletonRate)
+        timeline.push_back({t, timeline.back().frame, "", "", false});
+    for (TimedFrame f : cases[i].frames) {
+      f.t_s += starts[i];
+      timeline.push_back(std::move(f));
+    }
   }
   tracks.audio = dir / "audio.wav";
   write_wav(tracks.audio, samples);
@@ -551,12 +591,36 @@ Tracks write_tracks(const Case& c, double tail_s, const fs::path& dir) {
     set_stamp(msg->header, ns, "kinect");
     assign(msg->body_id, "body1");
     assign(msg->source, "scenario");
+    assign(msg->clip_id, timeline[k].clip_id);
+    assign(msg->label, timeline[k].label);
+    msg->end_of_clip = timeline[k].end_of_clip;
     msg->frame_index = k;
     gesture::fill_joints(*msg, timeline[k].frame);
     out << recording::sample_line(ns, topic, type, type_support_of<beckon_msg_Skeleton>().to_json(msg.get())) << "\n";
   }
   if (!out) throw ScenarioError(tracks.skeleton.string() + ": cannot write the skeleton track");
   return tracks;
+}
+
+}  // namespace
+
+Tracks write_tracks(const Case& c, double tail_s, const fs::path& dir) {
+  return write_files({build_track(c, tail_s, dir)}, {0.0}, dir);
+}
+
+Session write_session(const Scenario& s, double gap_s, const fs::path& dir) {
+  std::vector<CaseTrack> cases;
+  Session session;
+  double t = 0;
+  for (const Case& c : s.cases) {
+    cases.push_back(build_track(c, s.tail_s, dir));
+    // On the frame grid, so every case's frames keep their own timing.
+    t = std::ceil(t * kSkeletonRate - 1e-6) / kSkeletonRate;
+    session.starts.push_back(t);
+    t += cases.back().duration_s + gap_s;
+  }
+  session.tracks = write_files(cases, session.starts, dir);
+  return session;
 }
 
 // --- checking ---------------------------------------------------------------------------
@@ -606,13 +670,16 @@ Observed read_bus_log(const Scenario& s, const fs::path& bus_log) {
     } else if (sample->topic == s.intent_topic && sample->type == intent_type) {
       const double confidence = d.at("confidence").as_double();
       o.heard.push_back(d.at("action").as_string() + " '" + d.at("text").as_string() + "' (" + fixed(confidence, 2) + ")");
+      o.heard_at.push_back({double(sample->t_ns) * 1e-9, confidence});
       o.best_intent_confidence = std::max(o.best_intent_confidence, confidence);
     } else if (sample->topic == s.gesture_topic && sample->type == gesture_type) {
       const double confidence = d.at("confidence").as_double();
       if (d.at("rejected").as_bool()) {
         o.seen.push_back("rejected: " + d.at("reason").as_string());
+        o.seen_at.push_back({double(sample->t_ns) * 1e-9, -1});
       } else {
         o.seen.push_back(d.at("label").as_string() + " (" + fixed(confidence, 2) + ")");
+        o.seen_at.push_back({double(sample->t_ns) * 1e-9, confidence});
         o.best_gesture_confidence = std::max(o.best_gesture_confidence, confidence);
       }
     } else if (sample->topic == s.odometry_topic) {
@@ -622,10 +689,38 @@ Observed read_bus_log(const Scenario& s, const fs::path& bus_log) {
                    qw = q.at("w").as_double();
       o.x = pose.at("position").at("x").as_double();
       o.y = pose.at("position").at("y").as_double();
-      o.yaw_deg = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz)) * 180 / std::numbers::pi;
+      const double yaw = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
+      o.yaw_deg = yaw * 180 / std::numbers::pi;
+      o.path.push_back({double(sample->t_ns) * 1e-9, *o.x, *o.y, yaw});
     }
   }
   return o;
+}
+
+Observed slice(const Observed& o, double from_s, double to_s) {
+  Observed out;
+  const auto inside = [&](double t) { return t >= from_s && t < to_s; };
+  for (const Command& c : o.commands)
+    if (inside(c.t_s)) out.commands.push_back(c);
+  for (std::size_t i = 0; i < o.heard.size(); ++i)
+    if (inside(o.heard_at[i].t_s)) {
+      out.heard.push_back(o.heard[i]);
+      out.heard_at.push_back(o.heard_at[i]);
+      out.best_intent_confidence = std::max(out.best_intent_confidence, o.heard_at[i].confidence);
+    }
+  for (std::size_t i = 0; i < o.seen.size(); ++i)
+    if (inside(o.seen_at[i].t_s)) {
+      out.seen.push_back(o.seen[i]);
+      out.seen_at.push_back(o.seen_at[i]);
+      out.best_gesture_confidence = std::max(out.best_gesture_confidence, o.seen_at[i].confidence);
+    }
+  for (const auto& p : o.path)
+    if (inside(p.t_s)) out.path.push_back(p);
+  if (!out.path.empty()) {
+    out.x = out.path.back().x, out.y = out.path.back().y;
+    out.yaw_deg = out.path.back().yaw_rad * 180 / std::numbers::pi;
+  }
+  return out;
 }
 
 std::string describe(const Command& c) {

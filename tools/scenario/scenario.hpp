@@ -117,6 +117,15 @@ struct Tracks {
 // the `say` events. Throws ScenarioError naming the event for a file that cannot be read.
 Tracks write_tracks(const Case& c, double tail_s, const std::filesystem::path& dir);
 
+// A session: every case of the scenario one after another in one run, gap_s of silence and
+// standing between them, case i starting at starts[i] — one recogniser that has been listening,
+// as on a robot a person talks to for a while (a fresh run per case is always a cold start).
+struct Session {
+  Tracks tracks;
+  std::vector<double> starts;
+};
+Session write_session(const Scenario& s, double gap_s, const std::filesystem::path& dir);
+
 // --- checking ---------------------------------------------------------------------------
 
 struct Command {
@@ -134,9 +143,19 @@ struct Observed {
   std::vector<std::string> seen;   // gestures: "label (confidence)" or "label rejected: reason"
   double best_intent_confidence = -1, best_gesture_confidence = -1;
   std::optional<double> x, y, yaw_deg;  // last odometry
+  struct Pose {
+    double t_s, x, y, yaw_rad;
+  };
+  std::vector<Pose> path;  // every odometry sample, in time order
+  struct Stamp {
+    double t_s, confidence;  // confidence -1: a rejected gesture
+  };
+  std::vector<Stamp> heard_at, seen_at;  // same order as heard and seen
 };
 // Reads the bus log of one run.
 Observed read_bus_log(const Scenario& s, const std::filesystem::path& bus_log);
+// What happened from from_s (inclusive) to to_s: one case of a session.
+Observed slice(const Observed& o, double from_s, double to_s);
 
 struct Verdict {
   bool pass = false;

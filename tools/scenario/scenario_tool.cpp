@@ -26,6 +26,7 @@ constexpr const char* kUsage = R"(usage: beckon scenario gestures -o DB [--varia
   use variant 7 unless they say otherwise, so they are never one of the templates.
 
 usage: beckon scenario generate --speech DIR --skeleton DIR -o OUTDIR [--test-subjects 1,2,...]
+                                [--segmentation clips|rest] [--templates all|commands]
   Mixes recorded speech (DIR/gsc and DIR/robotwords: ../shared/data/speech) and MSR Action3D
   skeleton clips (../shared/data/skeleton/msr-action3d) into seed 000's pairs, with the expected
   outcome of each, and writes OUTDIR/sNN/generated.yaml per test subject (default: every subject)
@@ -34,11 +35,17 @@ usage: beckon scenario generate --speech DIR --skeleton DIR -o OUTDIR [--test-su
     conflicting    a gesture with a different command's word: the more confident one must win;
                    a stop gesture with another word: stop
     complementary  "go" with a pointing (made from the test subject's own body), both orders
+    distractor     a clip of an action that means no command, no words: the robot must not move
   Subject NN's file uses only its clips; its template database, OUTDIR/sNN/gestures.json, holds
   every other subject's (leave one subject out), so no clip is recognised by itself.
   Words: go stop left right (gsc), front back left right stop (robotwords); gestures as
   fusion.integrator's default table (high_arm_wave and two_hand_wave stop, forward_punch forward,
   draw_x backward, horizontal_arm_wave left, side_boxing right).
+  --segmentation: clips (default) tells gesture.dtw where each recorded clip starts and ends, as
+  the dataset is cut; rest makes it find the gesture between resting poses, as it does live.
+  --templates: all (default) keeps every MSR action in the database, so a movement that means
+  nothing can be recognised as such; commands keeps only the eight that fusion's default table
+  maps to commands (the six above, draw_tick and draw_circle), as seed 000's database did.
 Exit codes: 0 written, 2 bad input.
 )";
 
@@ -113,6 +120,7 @@ std::string yaml_quote(const std::string& s) { return "'" + s + "'"; }
 int generate(int argc, char** argv) {
   fs::path speech_dir, skeleton_dir, out_dir;
   std::vector<int> test_subjects;  // empty: every subject, one at a time
+  std::string segmentation = "clips", templates = "all";
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
@@ -120,8 +128,14 @@ int generate(int argc, char** argv) {
     else if (a == "--skeleton") skeleton_dir = argv[++i];
     else if (a == "-o") out_dir = argv[++i];
     else if (a == "--test-subjects") test_subjects = int_list(argv[++i]);
+    else if (a == "--segmentation") segmentation = argv[++i];
+    else if (a == "--templates") templates = argv[++i];
     else throw std::invalid_argument("unknown argument '" + a + "'");
   }
+  if (templates != "all" && templates != "commands")
+    throw std::invalid_argument("--templates is all or commands, not '" + templates + "'");
+  if (segmentation != "clips" && segmentation != "rest")
+    throw std::invalid_argument("--segmentation is clips or rest, not '" + segmentation + "'");
   if (speech_dir.empty() || skeleton_dir.empty() || out_dir.empty())
     throw std::invalid_argument("give --speech DIR --skeleton DIR -o OUTDIR");
   if (!fs::is_directory(skeleton_dir)) throw std::invalid_argument(skeleton_dir.string() + " is not a folder");
@@ -167,14 +181,18 @@ int generate(int argc, char** argv) {
       double duration_s;
     };
     std::vector<TestClip> clips;
+    std::vector<fs::path> distractors;  // this subject's clips of actions that mean nothing here
     for (const fs::path& file : files) {
       try {
         const MsrClip clip = read_msr_clip(file);
-        if (clip.subject != test) {
+        if (clip.subject != test && (templates == "all" || gesture_command.count(clip.action) ||
+                                     clip.action == 8 || clip.action == 9)) {
           db.templates.push_back({msr_action_name(clip.action), features(clip.frames, db.features)});
           db.info.push_back({file.filename().string(), clip.subject});
         } else if (gesture_command.count(clip.action)) {
           clips.push_back({file, gesture_command.at(clip.action), double(clip.frames.size()) / scenario::kSkeletonRate});
+        } else if (clip.subject == test && clip.action != 8 && clip.action != 9 && clip.instance == 1) {
+          distractors.push_back(file);
         }
       } catch (const SkeletonFileError& e) {
         if (clip_subject(file) == test) std::cerr << "beckon scenario generate: skipped " << file.string() << ": " << e.what() << "\n";
@@ -188,7 +206,11 @@ int generate(int argc, char** argv) {
     std::snprintf(name, sizeof name, "s%02d", test);
     const fs::path dir = out_dir / name;
     fs::create_directories(dir);
-    db.reject_distance = suggested_reject_distance(db.templates, {});
+    // The threshold for people the templates have not seen: nearest same-class templates of
+    // other subjects (a subject's own repetitions are much closer than a new person's).
+    std::vector<int> template_subjects;
+    for (const TemplateInfo& i : db.info) template_subjects.push_back(i.subject);
+    db.reject_distance = suggested_reject_distance(db.templates, template_subjects, {});
     db.created_by = "beckon scenario generate (every subject but " + std::to_string(test) + ")";
     save_database(db, dir / "gestures.json");
 
@@ -200,7 +222,7 @@ int generate(int argc, char** argv) {
       << "\ninputs: {audio: recordings, skeleton: camera}\nset:\n  - gestures.database=./gestures.json\n"
       << "  - grammar.grammar=" << (source_dir / "configs/grammars/command-words.gram").string() << "\n"
       << "  - ears.grammar=" << (source_dir / "configs/grammars/command-words.gram").string() << "\n"
-      << "  - fusion.go_distance=0.5\ncases:\n";
+      << "  - gestures.segmentation=" << segmentation << "\n  - fusion.go_distance=0.5\ncases:\n";
     const auto start_case = [&](const std::string& group, const std::string& what) {
       y << "  - name: " << yaml_quote(group + "-" + std::to_string(++n) + "-" + what) << "\n    group: " << group << "\n";
     };
@@ -237,6 +259,14 @@ int generate(int argc, char** argv) {
       else
         y << "      - {at: 0.5, point: " << angle << "}\n      - {at: 2.2, speech: " << yaml_quote(w.string()) << "}\n";
       y << "    expect: [{action: go, angle: " << -angle << "}]\n";
+    }
+    // Distractors: a movement that means no command (bend, jogging, golf swing, ...), no words:
+    // the robot must not move. Six per subject, the actions in turn.
+    for (std::size_t k = 0; k < 6 && !distractors.empty(); ++k) {
+      const fs::path& d = distractors[(k * 2 + std::size_t(test)) % distractors.size()];
+      const auto m = parse_msr_name(d);
+      start_case("distractor", msr_action_name(m->action) + "-" + d.stem().string());
+      y << "    events:\n      - {at: 0.5, skeleton: " << yaml_quote(d.string()) << "}\n    expect: []\n";
     }
     std::ofstream(dir / "generated.yaml") << y.str();
     ++written;

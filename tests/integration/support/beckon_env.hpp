@@ -34,6 +34,8 @@ constexpr int kRosString = 228;
 constexpr int kTwist = 229;
 constexpr int kScenarios = 174;  // and 175: `beckon eval scenario --jobs 2` (unit tests end at 173)
 constexpr int kScenarioWrong = 176;
+constexpr int kScenarioDemo = 177;
+constexpr int kScenarioGenerated = 178;  // and 179
 }  // namespace domain
 
 inline const std::string kBeckon = BECKON_EXE;

@@ -1,0 +1,29 @@
+// The path a robot drove, with the commands it executed on the way, as a PNG. OpenCV stays behind
+// this header.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace beckon::eval {
+
+struct PathPose {
+  double x = 0, y = 0;  // metres, odometry frame (REP 103: x ahead at start, y to the left)
+  double yaw = 0;       // rad, counter-clockwise
+};
+
+struct PathMarker {
+  PathPose pose;      // where the robot was when the command was executed
+  std::string label;  // e.g. "forward 2.00 m (speech+gesture)"
+};
+
+// The robot's path as a PNG: the path as a line, the start pose and the end pose as arrows
+// (heading), a numbered dot per marker with a legend listing "N label", metre grid with axis
+// labels, equal scale on both axes, x to the right and y up, a margin so that a path of length
+// zero (robot only turned) still gives a sensible ~2 m x 2 m view. Non-finite poses are skipped.
+// Throws std::runtime_error naming the file when it cannot be written or when path is empty (or
+// holds no finite pose).
+void write_path_png(const std::string& file, const std::string& title,
+                    const std::vector<PathPose>& path, const std::vector<PathMarker>& markers);
+
+}  // namespace beckon::eval
