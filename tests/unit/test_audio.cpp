@@ -211,6 +211,26 @@ TEST(Wav, EveryTruncationAndCorruptionIsACleanError) {
   }
 }
 
+TEST(Wav, WritesWhatItReadsBackAndNeverHalfAFile) {
+  TempDir dir;
+  audio::Pcm16 stereo{44100, 2, {}};
+  for (int i = 0; i < 1000; ++i) stereo.samples.push_back(static_cast<std::int16_t>(i * 67 - 32768));
+  const fs::path file = dir.path() / "out.wav";
+  audio::write_wav(file, stereo);
+  const audio::Pcm16 back = audio::read_wav(file);
+  EXPECT_EQ(back.sample_rate, 44100u);
+  EXPECT_EQ(back.channels, 2);
+  EXPECT_EQ(back.samples, stereo.samples);
+  for (const auto& e : fs::directory_iterator(dir.path())) EXPECT_EQ(e.path(), file);  // no .part left
+  EXPECT_THROW(audio::write_wav(dir.path() / "bad.wav", {0, 1, {}}), audio::AudioError);
+  try {
+    audio::write_wav(dir.path() / "no/such/folder.wav", stereo);
+    FAIL() << "wrote into a missing folder";
+  } catch (const audio::AudioError& e) {
+    EXPECT_NE(std::string(e.what()).find("folder.wav"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Raw, ReadsADeclaredFormatAndRejectsPartialFrames) {
   TempDir dir;
   Bytes bytes;

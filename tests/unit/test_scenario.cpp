@@ -171,14 +171,10 @@ TEST(ScenarioTracks, AudioAndSkeletonTracksPlaceEventsAtTheirTimes) {
   const fs::path wav = dir.path() / "beep.wav";
   {
     // 0.25 s of a 440 Hz tone at 8 kHz: resampled to 16 kHz in the track.
-    std::vector<std::int16_t> tone(2000);
-    for (std::size_t i = 0; i < tone.size(); ++i) tone[i] = std::int16_t(8000 * std::sin(2 * 3.14159 * 440 * i / 8000.0));
-    std::ofstream out(wav, std::ios::binary);
-    const auto u32 = [&](std::uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
-    const auto u16 = [&](std::uint16_t v) { out.write(reinterpret_cast<const char*>(&v), 2); };
-    out.write("RIFF", 4), u32(36 + 4000), out.write("WAVEfmt ", 8), u32(16), u16(1), u16(1), u32(8000), u32(16000),
-        u16(2), u16(16), out.write("data", 4), u32(4000);
-    out.write(reinterpret_cast<const char*>(tone.data()), 4000);
+    audio::Pcm16 tone{8000, 1, std::vector<std::int16_t>(2000)};
+    for (std::size_t i = 0; i < tone.samples.size(); ++i)
+      tone.samples[i] = std::int16_t(8000 * std::sin(2 * 3.14159 * 440 * double(i) / 8000.0));
+    audio::write_wav(wav, tone);
   }
   const Scenario s = read_scenario(scenario_file(dir, R"(
   - name: a

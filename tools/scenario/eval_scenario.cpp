@@ -1,10 +1,6 @@
 // beckon eval scenario FILE... [--json] [--jobs N] [--keep DIR] [--verbose]: runs every case of
 // the scenario files against their deployments (replay clock) and reports pass/fail per case and
 // the accuracy, overall and per group.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,8 +18,6 @@
 #include "beckon/json.hpp"
 #include "path_plot.hpp"
 #include "scenario.hpp"
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 using namespace beckon;
@@ -76,40 +70,6 @@ std::string slurp(const fs::path& file) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-// Runs beckon with ROS_DOMAIN_ID=domain, output to `log`; -1 when it did not finish in time.
-int run_beckon(const std::vector<std::string>& args, int domain, const fs::path& log, double timeout_s) {
-  std::vector<std::string> env_text;
-  for (char** e = environ; *e; ++e)
-    if (std::string_view(*e).rfind("ROS_DOMAIN_ID=", 0) != 0) env_text.emplace_back(*e);
-  env_text.push_back("ROS_DOMAIN_ID=" + std::to_string(domain));
-  std::vector<char*> envp, argv;
-  for (auto& e : env_text) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -2;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  for (;;) {
-    const pid_t done = ::waitpid(pid, &status, WNOHANG);
-    if (done == pid) break;
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 // Runs the deployment on tracks; the observations, or why there are none.
 std::optional<Observed> run_deployment(const Scenario& s, const Tracks& tracks, const fs::path& dir, int domain,
                                        double timeout_s, std::string& output, std::string& problem) {
@@ -119,7 +79,7 @@ std::optional<Observed> run_deployment(const Scenario& s, const Tracks& tracks, 
                                    "--set", s.audio_instance + ".input=" + tracks.audio.string(),
                                    "--set", s.skeleton_instance + ".input=" + tracks.skeleton.string()};
   for (const std::string& set : s.set) args.insert(args.end(), {"--set", set});
-  const int exit = run_beckon(args, domain, log, timeout_s);
+  const int exit = run_program(args, log, {"ROS_DOMAIN_ID=" + std::to_string(domain)}, timeout_s);
   output = slurp(log);
   if (exit != 0) {
     problem = exit == -1   ? "the deployment did not finish within the timeout"

@@ -1,12 +1,14 @@
 #include "scenario.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cerrno>
 #include <cstdlib>
 #include <cmath>
@@ -16,6 +18,7 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "beckon/audio.hpp"
 #include "beckon/msgs.hpp"
@@ -231,6 +234,47 @@ Scenario read_scenario(const fs::path& file) {
   return s;
 }
 
+int run_program(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& env,
+                double timeout_s) {
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e; ++e) {
+    const std::string_view entry(*e);
+    const bool replaced = std::any_of(env.begin(), env.end(), [&](const std::string& set) {
+      const auto eq = set.find('=');
+      return entry.substr(0, entry.find('=')) == std::string_view(set).substr(0, eq);
+    });
+    if (!replaced) env_text.emplace_back(entry);
+  }
+  env_text.insert(env_text.end(), env.begin(), env.end());
+  std::vector<char*> envp, argv;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -2;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, timeout_s > 0 ? WNOHANG : 0);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) return -2;
+    if (timeout_s > 0 && std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -1;
+    }
+    if (done == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
 // --- the skeleton track -----------------------------------------------------------------
 
 SkeletonFrame standing_pose() {
@@ -428,32 +472,14 @@ std::vector<TimedFrame> point_frames(const Event& e, const SkeletonFrame& body) 
   return out;
 }
 
-// Runs a program (no shell) and waits for it; its output goes to `log`.
-int run_program(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 audio::Pcm16 speech_of(const Event& e, const fs::path& dir, int index) {
   try {
     audio::Pcm16 pcm;
     if (e.kind == Event::Kind::say) {
       const fs::path wav = dir / ("say" + std::to_string(index) + ".wav");
       // en-us at 150 words per minute: the voice pocketsphinx's en-us model hears best.
-      if (run_program({"espeak-ng", "-v", "en-us", "-s", "150", "-w", wav.string(), "--", e.text}, dir / "espeak.log") != 0)
+      if (run_program({"espeak-ng", "-v", "en-us", "-s", "150", "-w", wav.string(), "--", e.text}, dir / "espeak.log",
+                      {}, 60) != 0)
         throw ScenarioError(e.where + ": espeak-ng could not speak '" + e.text + "' (is espeak-ng installed?)");
       pcm = audio::read_wav(wav);
     } else {
@@ -465,16 +491,6 @@ audio::Pcm16 speech_of(const Event& e, const fs::path& dir, int index) {
   }
 }
 
-void write_wav(const fs::path& file, const std::vector<std::int16_t>& samples) {
-  std::ofstream out(file, std::ios::binary);
-  const auto u32 = [&](std::uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
-  const auto u16 = [&](std::uint16_t v) { out.write(reinterpret_cast<const char*>(&v), 2); };
-  const auto bytes = static_cast<std::uint32_t>(samples.size() * 2);
-  out.write("RIFF", 4), u32(36 + bytes), out.write("WAVEfmt ", 8), u32(16), u16(1), u16(1), u32(kAudioRate),
-      u32(kAudioRate * 2), u16(2), u16(16), out.write("data", 4), u32(bytes);
-  out.write(reinterpret_cast<const char*>(samples.data()), static_cast<std::streamsize>(bytes));
-  if (!out) throw ScenarioError(file.string() + ": cannot write the audio track");
-}
 
 }  // namespace
 
@@ -579,7 +595,11 @@ Tracks write_files(const std::vector<CaseTrack>& cases, const std::vector<double
     }
   }
   tracks.audio = dir / "audio.wav";
-  write_wav(tracks.audio, samples);
+  try {
+    audio::write_wav(tracks.audio, {kAudioRate, 1, std::move(samples)});
+  } catch (const audio::AudioError& e) {
+    throw ScenarioError(std::string("the audio track: ") + e.what());
+  }
 
   tracks.skeleton = dir / "skeleton.jsonl";
   std::ofstream out(tracks.skeleton);

@@ -89,6 +89,12 @@ struct Scenario {
 // Relative paths resolve against the scenario's folder.
 Scenario read_scenario(const std::filesystem::path& file);
 
+// Runs a program (no shell; PATH searched) with its output in `log` and `env` (NAME=value) set
+// over this process's environment; waits at most timeout_s (0: as long as it takes). The exit
+// code; -1 when it was killed for taking too long, -2 when it could not be started.
+int run_program(const std::vector<std::string>& args, const std::filesystem::path& log,
+                const std::vector<std::string>& env = {}, double timeout_s = 0);
+
 // --- the tracks -------------------------------------------------------------------------
 
 inline constexpr int kAudioRate = 16000;

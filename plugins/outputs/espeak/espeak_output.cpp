@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "beckon/audio.hpp"
 #include "beckon/plugin.hpp"
 
 namespace {
@@ -149,36 +150,6 @@ bool sound_device_present() {
   if (const char* runtime_dir = std::getenv("XDG_RUNTIME_DIR"))
     if (fs::exists(fs::path(runtime_dir) / "pulse" / "native", ec)) return true;
   return false;
-}
-
-void put_le(std::ostream& out, std::uint32_t value, int bytes) {
-  for (int i = 0; i < bytes; ++i) out.put(static_cast<char>((value >> (8 * i)) & 0xff));
-}
-
-// A mono PCM16 RIFF/WAVE file. Written under a temporary name and renamed, so a reader watching
-// the folder never sees half a file.
-void write_wav(const fs::path& file, const std::vector<std::int16_t>& samples, std::uint32_t sample_rate) {
-  const fs::path partial = fs::path(file).concat(".part");
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + partial.string() + "'");
-    const auto data_bytes = static_cast<std::uint32_t>(samples.size() * sizeof(std::int16_t));
-    out.write("RIFF", 4);
-    put_le(out, 36 + data_bytes, 4);
-    out.write("WAVEfmt ", 8);
-    put_le(out, 16, 4);               // fmt chunk size
-    put_le(out, 1, 2);                // PCM
-    put_le(out, 1, 2);                // mono
-    put_le(out, sample_rate, 4);
-    put_le(out, sample_rate * 2, 4);  // bytes per second
-    put_le(out, 2, 2);                // bytes per frame
-    put_le(out, 16, 2);               // bits per sample
-    out.write("data", 4);
-    put_le(out, data_bytes, 4);
-    for (const std::int16_t s : samples) put_le(out, static_cast<std::uint16_t>(s), 2);
-    if (!out.flush()) throw std::runtime_error("cannot write '" + partial.string() + "'");
-  }
-  fs::rename(partial, file);
 }
 
 bool blank(const std::string& text) {
@@ -321,7 +292,7 @@ class EspeakOutput : public beckon::Plugin {
           post([this, t = *text] { log_info("cut short: '", beckon::printable(t), "'"); });
         } else if (mode_ == OutputMode::file) {
           const fs::path file = next_wav_file();
-          write_wav(file, samples, static_cast<std::uint32_t>(espeak_->sample_rate()));
+          beckon::audio::write_wav(file, {static_cast<std::uint32_t>(espeak_->sample_rate()), 1, samples});
           post([this, t = *text, file, s = std::move(samples)] { finish_file(t, file, s); });
         }
       } catch (const std::exception& e) {

@@ -338,4 +338,42 @@ Pcm16 downmix_to_mono(const Pcm16& in) {
   return out;
 }
 
+namespace {
+
+void put_le(std::ostream& out, std::uint32_t value, int bytes) {
+  for (int i = 0; i < bytes; ++i) out.put(static_cast<char>((value >> (8 * i)) & 0xff));
+}
+
+}  // namespace
+
+void write_wav(const std::filesystem::path& file, const Pcm16& pcm) {
+  if (pcm.channels == 0 || pcm.sample_rate < kMinSampleRate || pcm.sample_rate > kMaxSampleRate)
+    throw AudioError(file.string() + ": cannot write " + std::to_string(pcm.channels) + " channel(s) at " +
+                     std::to_string(pcm.sample_rate) + " Hz");
+  const std::filesystem::path partial = std::filesystem::path(file).concat(".part");
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    if (!out) throw AudioError(partial.string() + ": cannot write");
+    const auto data_bytes = static_cast<std::uint32_t>(pcm.samples.size() * sizeof(std::int16_t));
+    const std::uint32_t frame_bytes = 2u * pcm.channels;
+    out.write("RIFF", 4);
+    put_le(out, 36 + data_bytes, 4);
+    out.write("WAVEfmt ", 8);
+    put_le(out, 16, 4);  // fmt chunk size
+    put_le(out, 1, 2);   // PCM
+    put_le(out, pcm.channels, 2);
+    put_le(out, pcm.sample_rate, 4);
+    put_le(out, pcm.sample_rate * frame_bytes, 4);  // bytes per second
+    put_le(out, frame_bytes, 2);
+    put_le(out, 16, 2);  // bits per sample
+    out.write("data", 4);
+    put_le(out, data_bytes, 4);
+    for (const std::int16_t v : pcm.samples) put_le(out, static_cast<std::uint16_t>(v), 2);
+    if (!out.flush()) throw AudioError(partial.string() + ": cannot write");
+  }
+  std::error_code ec;
+  std::filesystem::rename(partial, file, ec);
+  if (ec) throw AudioError(file.string() + ": cannot write (" + ec.message() + ")");
+}
+
 }  // namespace beckon::audio

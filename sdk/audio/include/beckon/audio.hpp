@@ -49,6 +49,10 @@ inline constexpr std::uint32_t kMaxSampleRate = 768000;
 Pcm16 parse_wav(std::span<const std::byte> bytes, const std::string& name);
 Pcm16 read_wav(const std::filesystem::path& file);
 
+// A PCM16 RIFF/WAVE file (any channel count), written under a temporary name and renamed, so a
+// reader watching the folder never sees half a file. Throws AudioError naming the file.
+void write_wav(const std::filesystem::path& file, const Pcm16& pcm);
+
 // Headerless s16le with a declared format.
 Pcm16 parse_raw(std::span<const std::byte> bytes, RawFormat format, const std::string& name);
 Pcm16 read_raw(const std::filesystem::path& file, RawFormat format);
