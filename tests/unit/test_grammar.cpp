@@ -1,6 +1,8 @@
 // The JSGF library (sdk/grammar): parser features, errors with positions, imports, matching
 // with tags and slots, numbers, expansion, and the shipped grammars.
 #include <chrono>
+#include <fstream>
+#include <map>
 #include <sstream>
 
 #include "beckon/grammar.hpp"
@@ -497,6 +499,39 @@ TEST(GrammarSpeed, AmbiguousNestedRepeats) {
   EXPECT_LT(ms, 50.0);
 #endif
   std::cout << "ambiguous 30 words, twice: " << ms << " ms\n";
+}
+
+// The Scitos grammars (seed 001, issue 6): every sentence of the seed's Appendix A (its gaps
+// filled), the variants, and the sentences that must not parse, from
+// configs/grammars/scitos-sentences.tsv — each exactly its slots, nothing missing or extra.
+TEST(ScitosGrammar, EveryListedSentenceGivesExactlyItsSlots) {
+  const fs::path dir = fs::path(BECKON_SOURCE_DIR) / "configs/grammars";
+  const Grammar g = Grammar::load(dir / "scitos.gram");
+  std::ifstream in(dir / "scitos-sentences.tsv");
+  ASSERT_TRUE(in) << "cannot read scitos-sentences.tsv";
+  int accepted = 0, rejected = 0, line_number = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_number;
+    if (line.empty() || line[0] == '#') continue;
+    const auto tab = line.find('\t');
+    ASSERT_NE(tab, std::string::npos) << "line " << line_number << ": no tab";
+    const std::string sentence = line.substr(0, tab), expected = line.substr(tab + 1);
+    const Match m = g.match(sentence);
+    if (expected == "-") {
+      EXPECT_FALSE(m.matched) << "line " << line_number << ": '" << sentence << "' should not parse";
+      ++rejected;
+      continue;
+    }
+    ASSERT_TRUE(m.matched) << "line " << line_number << ": '" << sentence << "' does not parse";
+    std::map<std::string, std::string> want, got;
+    std::istringstream pairs(expected);
+    for (std::string pair; pairs >> pair;) want[pair.substr(0, pair.find('='))] = pair.substr(pair.find('=') + 1);
+    for (const grammar::Slot& slot : m.slots) got[slot.name] = slot.text();
+    EXPECT_EQ(got, want) << "line " << line_number << ": '" << sentence << "'";
+    ++accepted;
+  }
+  EXPECT_GE(accepted, 90);
+  EXPECT_GE(rejected, 8);
 }
 
 }  // namespace
