@@ -1,0 +1,195 @@
+#include "rooms.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+
+namespace beckon::rooms {
+namespace fs = std::filesystem;
+
+// --- k-d tree -------------------------------------------------------------------------------
+
+KdTree::KdTree(std::vector<std::pair<std::string, Point>> points) : points_(std::move(points)) {
+  std::vector<std::size_t> order(points_.size());
+  std::iota(order.begin(), order.end(), 0);
+  nodes_.reserve(points_.size());
+  root_ = build(order, 0, order.size(), true);
+}
+
+int KdTree::build(std::vector<std::size_t>& order, std::size_t begin, std::size_t end, bool split_x) {
+  if (begin >= end) return -1;
+  const std::size_t mid = begin + (end - begin) / 2;
+  const auto coordinate = [&](std::size_t i) { return split_x ? points_[i].second.x : points_[i].second.y; };
+  std::nth_element(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(mid),
+                   order.begin() + std::ptrdiff_t(end),
+                   [&](std::size_t a, std::size_t b) { return coordinate(a) < coordinate(b); });
+  const int index = int(nodes_.size());
+  nodes_.push_back({order[mid], -1, -1, split_x});
+  const int left = build(order, begin, mid, !split_x);
+  const int right = build(order, mid + 1, end, !split_x);
+  nodes_[std::size_t(index)].left = left;
+  nodes_[std::size_t(index)].right = right;
+  return index;
+}
+
+std::vector<Nearby> KdTree::nearest(Point q, std::size_t k) const {
+  std::vector<Nearby> best;  // sorted, at most k
+  if (k == 0) return best;
+  const auto better = [](const Nearby& a, const Nearby& b) {
+    return a.distance < b.distance || (a.distance == b.distance && a.name < b.name);
+  };
+  // Depth first towards the query; the far side only when the splitting line is closer than the
+  // k-th best so far.
+  const auto visit = [&](auto&& self, int n) -> void {
+    if (n < 0) return;
+    const Node& node = nodes_[std::size_t(n)];
+    const auto& [name, p] = points_[node.point];
+    const Nearby here{name, p, std::hypot(p.x - q.x, p.y - q.y)};
+    if (best.size() < k || better(here, best.back())) {
+      best.insert(std::upper_bound(best.begin(), best.end(), here, better), here);
+      if (best.size() > k) best.pop_back();
+    }
+    const double delta = node.split_x ? q.x - p.x : q.y - p.y;
+    self(self, delta < 0 ? node.left : node.right);
+    if (best.size() < k || std::abs(delta) <= best.back().distance) self(self, delta < 0 ? node.right : node.left);
+  };
+  visit(visit, root_);
+  return best;
+}
+
+// --- the map ------------------------------------------------------------------------------
+
+namespace {
+
+bool valid_name(const std::string& name) {
+  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+  });
+}
+
+std::string at(const fs::path& file, const YAML::Node& n) {
+  return file.string() + ":" + std::to_string(n.Mark().line + 1);
+}
+
+}  // namespace
+
+RoomMap RoomMap::load(const fs::path& file, bool missing_is_empty) {
+  RoomMap map;
+  if (!fs::exists(file)) {
+    if (missing_is_empty) return map;
+    throw RoomsError(file.string() + ": no rooms file");
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::ParserException& e) {
+    throw RoomsError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": not YAML: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw RoomsError(file.string() + ": cannot read: " + e.what());
+  }
+  if (!root.IsMap() || !root["rooms"])
+    throw RoomsError(file.string() + ": a rooms file is a mapping with 'rooms: {name: [x, y], ...}'");
+  const YAML::Node rooms = root["rooms"];
+  if (rooms.IsNull()) return map;  // "rooms:" with nothing yet
+  if (!rooms.IsMap()) throw RoomsError(at(file, rooms) + ": 'rooms' must map names to [x, y]");
+  for (const auto& kv : rooms) {
+    const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "";
+    if (!valid_name(name)) throw RoomsError(at(file, kv.first) + ": '" + name + "' is not a room name ([a-z0-9_])");
+    const YAML::Node& p = kv.second;
+    if (!p.IsSequence() || p.size() != 2) throw RoomsError(at(file, p) + ": room '" + name + "' needs [x, y]");
+    Point point;
+    try {
+      point = {p[0].as<double>(), p[1].as<double>()};
+    } catch (const YAML::Exception&) {
+      throw RoomsError(at(file, p) + ": room '" + name + "': x and y must be numbers");
+    }
+    if (!std::isfinite(point.x) || !std::isfinite(point.y))
+      throw RoomsError(at(file, p) + ": room '" + name + "': x and y must be finite");
+    map.rooms_[name] = point;
+  }
+  map.rebuild();
+  return map;
+}
+
+void RoomMap::save(const fs::path& file) const {
+  std::ostringstream text;
+  text.precision(17);  // round-trips every double
+  text << "rooms:\n";
+  for (const auto& [name, p] : rooms_) text << "  " << name << ": [" << p.x << ", " << p.y << "]\n";
+  const std::string bytes = text.str();
+  const fs::path partial = fs::path(file).concat(".part");
+  const int fd = ::open(partial.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw RoomsError(partial.string() + ": cannot write");
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      throw RoomsError(partial.string() + ": cannot write");
+    }
+    written += std::size_t(n);
+  }
+  // The data is on disk before the rename makes it the file.
+  const bool synced = ::fsync(fd) == 0;
+  ::close(fd);
+  if (!synced) throw RoomsError(partial.string() + ": cannot write (fsync)");
+  std::error_code ec;
+  fs::rename(partial, file, ec);
+  if (ec) throw RoomsError(file.string() + ": cannot write (" + ec.message() + ")");
+}
+
+void RoomMap::label(const std::string& name, Point at) {
+  if (!valid_name(name)) throw std::invalid_argument("'" + name + "' is not a room name ([a-z0-9_])");
+  if (!std::isfinite(at.x) || !std::isfinite(at.y)) throw std::invalid_argument("room '" + name + "' needs a finite position");
+  rooms_[name] = at;
+  rebuild();
+}
+
+std::optional<Point> RoomMap::find(const std::string& name) const {
+  const auto it = rooms_.find(name);
+  if (it == rooms_.end()) return std::nullopt;
+  return it->second;
+}
+
+void RoomMap::rebuild() { tree_ = KdTree(std::vector<std::pair<std::string, Point>>(rooms_.begin(), rooms_.end())); }
+
+// --- answers -------------------------------------------------------------------------------
+
+std::string spoken(const std::string& name) {
+  std::string out = name;
+  std::replace(out.begin(), out.end(), '_', ' ');
+  return out;
+}
+
+std::string where_am_i(const RoomMap& map, Point at) {
+  const auto nearest = map.nearest(at, 1);
+  if (nearest.empty()) return "I do not know any rooms yet";
+  const Nearby& n = nearest.front();
+  if (n.distance < 1) return "I am in the " + spoken(n.name);
+  if (n.distance <= 3) return "I am near the " + spoken(n.name);
+  return "I am near the " + spoken(n.name) + ", which is " + std::to_string(std::lround(n.distance)) + " meters away";
+}
+
+std::string places_near(const RoomMap& map, Point at, double radius) {
+  std::vector<Nearby> near;
+  for (const Nearby& n : map.nearest(at, 3))
+    if (n.distance <= radius) near.push_back(n);
+  if (near.empty()) return "I know no places within " + std::to_string(std::lround(radius)) + " meters";
+  std::string out = "Near me ";
+  out += near.size() == 1 ? "is " : "are ";
+  for (std::size_t i = 0; i < near.size(); ++i) {
+    if (i) out += i + 1 == near.size() ? " and " : ", ";
+    const long metres = std::lround(near[i].distance);
+    out += "the " + spoken(near[i].name) + " (" + std::to_string(metres) + (metres == 1 ? " meter)" : " meters)");
+  }
+  return out;
+}
+
+}  // namespace beckon::rooms
