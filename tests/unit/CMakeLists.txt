@@ -125,3 +125,10 @@ target_link_libraries(unit_rooms PRIVATE interpreter_rooms GTest::gtest GTest::g
 target_compile_options(unit_rooms PRIVATE ${BECKON_WARNINGS})
 add_test(NAME unit_rooms COMMAND unit_rooms)
 set_tests_properties(unit_rooms PROPERTIES TIMEOUT 120 LABELS unit)
+# backend.scitos's navigation simulator core: occupancy maps and paths (issue 6, in progress).
+add_executable(unit_occupancy test_occupancy.cpp)
+set_target_properties(unit_occupancy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(unit_occupancy PRIVATE scitos_navigation GTest::gtest GTest::gtest_main)
+target_compile_options(unit_occupancy PRIVATE ${BECKON_WARNINGS})
+add_test(NAME unit_occupancy COMMAND unit_occupancy)
+set_tests_properties(unit_occupancy PROPERTIES TIMEOUT 120 LABELS unit)
