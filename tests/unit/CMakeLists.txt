@@ -132,3 +132,11 @@ target_link_libraries(unit_occupancy PRIVATE scitos_navigation GTest::gtest GTes
 target_compile_options(unit_occupancy PRIVATE ${BECKON_WARNINGS})
 add_test(NAME unit_occupancy COMMAND unit_occupancy)
 set_tests_properties(unit_occupancy PROPERTIES TIMEOUT 120 LABELS unit)
+# fusion.interpreter's decisions on sentences of scitos.gram (issue 6, in progress; no DDS).
+add_executable(unit_interpreter test_interpreter.cpp)
+set_target_properties(unit_interpreter PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(unit_interpreter PRIVATE interpreter_core beckon_grammar GTest::gtest GTest::gtest_main)
+target_compile_options(unit_interpreter PRIVATE ${BECKON_WARNINGS})
+target_compile_definitions(unit_interpreter PRIVATE BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME unit_interpreter COMMAND unit_interpreter)
+set_tests_properties(unit_interpreter PROPERTIES TIMEOUT 120 LABELS unit)

@@ -1,0 +1,153 @@
+#include "interpreter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+
+namespace beckon::interpreter {
+
+Pose2D compose(const Pose2D& pose, double ahead, double left) {
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  return {pose.x + c * ahead - s * left, pose.y + s * ahead + c * left, pose.yaw};
+}
+
+namespace {
+
+std::string get(const Slots& s, const char* key) {
+  const auto it = s.find(key);
+  return it == s.end() ? std::string() : it->second;
+}
+
+// A slot's number; nullopt when absent or not a finite number.
+std::optional<double> number(const Slots& s, const char* key) {
+  const std::string text = get(s, key);
+  if (text.empty()) return std::nullopt;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (*end != '\0' || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+std::string metres(double m) {
+  const double rounded = std::round(m * 10) / 10;
+  std::string text = std::to_string(rounded);
+  text.erase(text.find_last_not_of('0') + 1);
+  if (text.back() == '.') text.pop_back();
+  return text + (rounded == 1 ? " meter" : " meters");
+}
+
+Action reply(std::string text, bool refused = false) {
+  Action a;
+  a.reply = std::move(text);
+  a.refused = refused;
+  return a;
+}
+
+double wrap(double rad) { return std::remainder(rad, 2 * std::numbers::pi); }
+
+}  // namespace
+
+Action Interpreter::move(const Slots& s, const Pose2D& pose) const {
+  const std::string direction = get(s, "direction");
+  double distance = 0;
+  if (const auto d = number(s, "distance")) {
+    distance = get(s, "unit") == "cm" ? *d / 100 : *d;
+  } else if (!get(s, "duration").empty()) {
+    // "for two seconds": as far as the current speed goes in that time ("a while": 3 s).
+    const auto t = get(s, "duration") == "while" ? std::optional<double>(3.0) : number(s, "duration");
+    if (!t || *t <= 0) return reply("I cannot move for that long", true);
+    distance = speed_ * *t;
+  } else {
+    return reply("Please tell me how far", true);
+  }
+  if (!(distance > 0) || distance > config_.max_move)
+    return reply("I will not move " + metres(distance) + "; I move at most " + metres(config_.max_move), true);
+  double ahead = 0, left = 0;
+  if (direction == "forward") ahead = distance;
+  else if (direction == "backward") ahead = -distance;
+  else if (direction == "left") left = distance;
+  else if (direction == "right") left = -distance;
+  else return reply("Which way should I move?", true);
+  Action a;
+  a.kind = Action::Kind::goal;
+  a.goal = compose(pose, ahead, left);  // the robot keeps its heading at the target
+  a.reply = "Moving " + metres(distance) + " " + direction;
+  return a;
+}
+
+Action Interpreter::interpret(const Slots& s, const Pose2D& pose) {
+  const std::string action = get(s, "action");
+  Action a;
+  if (action == "forward" || action == "backward") {
+    a.kind = Action::Kind::velocity;
+    a.linear = action == "forward" ? speed_ : -speed_;
+    a.reply = "Driving " + action;
+  } else if (action == "faster" || action == "slower") {
+    const double k = action == "faster" ? config_.speed_step : 1 / config_.speed_step;
+    speed_ = std::clamp(speed_ * k, 0.05, config_.max_speed);
+    turn_ = std::clamp(turn_ * k, 0.05, config_.max_turn_speed);
+    a = reply(std::string(action == "faster" ? "Faster" : "Slower") + ": " + metres(speed_) + " per second");
+  } else if (action == "stop") {
+    a.kind = Action::Kind::stop;
+    a.reply = "Stopping";
+  } else if (action == "turn") {
+    const auto angle = number(s, "angle");
+    if (!angle || *angle <= 0 || *angle > 360) return reply("How far should I turn?", true);
+    const double sign = get(s, "direction") == "right" ? -1 : 1;  // "turn around": to the left
+    a.kind = Action::Kind::goal;
+    a.goal = pose;
+    a.goal.yaw = wrap(pose.yaw + sign * *angle * std::numbers::pi / 180);
+    a.reply = "Turning";
+  } else if (action == "move") {
+    a = move(s, pose);
+  } else if (action == "navigate") {
+    const std::string room = get(s, "room");
+    const auto at = rooms_.find(room);
+    if (!at) return reply("I do not know the " + rooms::spoken(room), true);
+    a.kind = Action::Kind::goal;
+    a.goal = {at->x, at->y, std::atan2(at->y - pose.y, at->x - pose.x)};
+    a.room = room;
+    a.reply = "Going to the " + rooms::spoken(room);
+  } else if (action == "label") {
+    const std::string room = get(s, "room");
+    try {
+      rooms_.label(room, {pose.x, pose.y});
+    } catch (const std::invalid_argument&) {
+      return reply("I cannot remember that place", true);
+    }
+    a.kind = Action::Kind::label;
+    a.room = room;
+    a.reply = "This is the " + rooms::spoken(room) + ". I will remember it";
+  } else if (action == "where") {
+    a = reply(rooms::where_am_i(rooms_, {pose.x, pose.y}));
+  } else if (action == "near") {
+    a = reply(rooms::places_near(rooms_, {pose.x, pose.y}));
+  } else if (action == "head" || action == "eyes" || action == "eyelids" || action == "leds" || action == "lights") {
+    a.kind = Action::Kind::head;
+    a.part = action;
+    for (const char* key : {"pan", "tilt", "state"})
+      if (const std::string v = get(s, key); !v.empty()) a.state = std::string(key) + "=" + v;
+    if (a.state.empty()) return reply("What should I do with my " + action + "?", true);
+  } else if (action == "help") {
+    a = reply("I can drive forward or backward, faster or slower, turn, move a number of meters, go to a room "
+              "I know, learn where a room is, tell you where I am and which places are near, and move my head, "
+              "eyes and lights. Say stop at any time.");
+  } else if (action == "smalltalk") {
+    const std::string topic = get(s, "topic");
+    a = reply(topic == "greeting"    ? "Hello, nice to meet you"
+              : topic == "wellbeing" ? "I am fine, thank you"
+              : topic == "name"      ? "My name is Scitos"
+              : topic == "thanks"    ? "You are welcome"
+              : topic == "goodbye"   ? "Goodbye"
+                                     : "Hello");
+  } else if (action == "exit") {
+    a.kind = Action::Kind::exit;
+    a.reply = "Goodbye";
+  } else {
+    return reply("I did not understand that", true);
+  }
+  return a;
+}
+
+}  // namespace beckon::interpreter

@@ -1,0 +1,70 @@
+// Seed 001's voice interpreter as a decision core (issue 6, in progress): the slots of one
+// understood sentence (configs/grammars/scitos.gram) and the robot's pose become one action for
+// the robot and a reply to speak. No DDS and no clock: fusion.interpreter will feed it intents
+// and odometry, and publish what it decides.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+
+#include "rooms.hpp"
+
+namespace beckon::interpreter {
+
+struct Pose2D {
+  double x = 0, y = 0;  // metres, map frame
+  double yaw = 0;       // rad, counter-clockwise
+};
+
+struct Config {
+  double cruise_speed = 0.5;   // m/s for "drive forward"
+  double turn_speed = 0.8;     // rad/s
+  double speed_step = 1.25;    // "faster" multiplies the speeds, "slower" divides them
+  double max_speed = 1.4;      // the Scitos' limits (REFERENCE.md): 1.4 m/s, 200 deg/s
+  double max_turn_speed = 3.49;
+  double max_move = 20;        // m: a longer "move N metres" is refused as a mishearing
+};
+
+struct Action {
+  enum class Kind {
+    none,      // only a reply (where, help, small talk, a refusal)
+    velocity,  // drive: linear, angular for duration (0: until the next command)
+    goal,      // navigate: goal in the map frame
+    stop,      // zero velocity and cancel any goal
+    head,      // RoboHead: part (head, eyes, eyelids, leds, lights) and state
+    label,     // the current pose was saved as room `room` (the caller saves the file)
+    exit,
+  };
+  Kind kind = Kind::none;
+  double linear = 0, angular = 0, duration = 0;
+  Pose2D goal;
+  std::string room;
+  std::string part, state;  // head: "head" with "pan=left" / "tilt=up", "eyelids" with "blink", ...
+  std::string reply;        // what the robot says (may be empty)
+  bool refused = false;     // bad input: nothing moves
+};
+
+using Slots = std::map<std::string, std::string>;
+
+class Interpreter {
+ public:
+  Interpreter(Config config, rooms::RoomMap& rooms) : config_(config), rooms_(rooms) {}
+  // One sentence's slots (at least `action`) at the robot's pose.
+  Action interpret(const Slots& slots, const Pose2D& pose);
+  double speed() const { return speed_; }
+
+ private:
+  Action move(const Slots& s, const Pose2D& pose) const;
+  Config config_;
+  rooms::RoomMap& rooms_;
+  double speed_ = config_.cruise_speed;
+  double turn_ = config_.turn_speed;
+};
+
+// `offset` metres ahead (x) and to the left (y) of `pose`, in the map frame: the pose composed
+// with the offset rotated by the pose's yaw (seed 001: the target is the current pose times the
+// yaw quaternion applied to the step).
+Pose2D compose(const Pose2D& pose, double ahead, double left);
+
+}  // namespace beckon::interpreter

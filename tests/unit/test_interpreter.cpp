@@ -1,0 +1,133 @@
+// fusion.interpreter's decisions (plugins/fusion/interpreter/interpreter.hpp): sentences of
+// configs/grammars/scitos.gram parsed by the grammar library, their slots interpreted at a pose.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "beckon/grammar.hpp"
+#include "interpreter.hpp"
+
+namespace fs = std::filesystem;
+using namespace beckon;
+using namespace beckon::interpreter;
+using Kind = Action::Kind;
+
+namespace {
+
+const grammar::Grammar& scitos() {
+  static const grammar::Grammar g = grammar::Grammar::load(fs::path(BECKON_SOURCE_DIR) / "configs/grammars/scitos.gram");
+  return g;
+}
+
+Slots slots_of(const std::string& sentence) {
+  const grammar::Match m = scitos().match(sentence);
+  EXPECT_TRUE(m.matched) << sentence;
+  Slots out;
+  for (const grammar::Slot& s : m.slots) out[s.name] = s.text();
+  return out;
+}
+
+struct Robot {
+  rooms::RoomMap rooms;
+  Interpreter brain{Config{}, rooms};
+  Pose2D pose;
+  Action say(const std::string& sentence) { return brain.interpret(slots_of(sentence), pose); }
+};
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(Interpreter, MoveNMetresIsTheCurrentPoseComposedWithTheStep) {
+  Robot r;
+  r.pose = {1, 2, kPi / 2};  // facing +y
+  const Action right = r.say("drive right for two meters");
+  ASSERT_EQ(right.kind, Kind::goal) << right.reply;
+  EXPECT_NEAR(right.goal.x, 3, 1e-12);  // the robot's right is +x when it faces +y
+  EXPECT_NEAR(right.goal.y, 2, 1e-12);
+  EXPECT_NEAR(right.goal.yaw, kPi / 2, 1e-12);  // it keeps its heading
+  const Action ahead = r.say("move two meters forward");
+  EXPECT_NEAR(ahead.goal.x, 1, 1e-12);
+  EXPECT_NEAR(ahead.goal.y, 4, 1e-12);
+  EXPECT_EQ(ahead.reply, "Moving 2 meters forward");
+  r.pose = {0, 0, 0};
+  const Action timed = r.say("forward for one second");  // as far as the cruise speed goes
+  EXPECT_NEAR(timed.goal.x, Config{}.cruise_speed, 1e-12);
+  const Slots cm{{"action", "move"}, {"distance", "50"}, {"unit", "cm"}, {"direction", "backward"}};
+  EXPECT_NEAR(r.brain.interpret(cm, r.pose).goal.x, -0.5, 1e-12);
+}
+
+TEST(Interpreter, AbsurdOrVagueMovesAreRefusedAndNothingMoves) {
+  Robot r;
+  for (const Slots& bad : {Slots{{"action", "move"}, {"distance", "25"}, {"direction", "forward"}},
+                           Slots{{"action", "move"}, {"distance", "-2"}, {"direction", "forward"}},
+                           Slots{{"action", "move"}, {"distance", "nan"}, {"direction", "left"}},
+                           Slots{{"action", "move"}, {"direction", "right"}},
+                           Slots{{"action", "move"}, {"distance", "2"}},
+                           Slots{{"action", "turn"}, {"angle", "9000"}},
+                           Slots{{"action", "navigate"}, {"room", "garage"}},
+                           Slots{{"action", "fly"}},
+                           Slots{}}) {
+    const Action a = r.brain.interpret(bad, r.pose);
+    EXPECT_TRUE(a.refused) << a.reply;
+    EXPECT_EQ(a.kind, Kind::none) << a.reply;
+    EXPECT_FALSE(a.reply.empty());
+  }
+  EXPECT_EQ(r.say("move to right").reply, "Please tell me how far");
+  EXPECT_EQ(r.brain.interpret({{"action", "navigate"}, {"room", "garage"}}, r.pose).reply, "I do not know the garage");
+}
+
+TEST(Interpreter, DrivingSpeedsAndTurns) {
+  Robot r;
+  const Action forward = r.say("drive forward");
+  EXPECT_EQ(forward.kind, Kind::velocity);
+  EXPECT_DOUBLE_EQ(forward.linear, 0.5);
+  EXPECT_DOUBLE_EQ(forward.duration, 0);  // until the next command
+  r.say("drive faster");
+  EXPECT_DOUBLE_EQ(r.say("drive backward").linear, -0.625);
+  for (int i = 0; i < 20; ++i) r.say("drive faster");
+  EXPECT_DOUBLE_EQ(r.brain.speed(), 1.4);  // the Scitos' limit
+  EXPECT_EQ(r.say("stop").kind, Kind::stop);
+  r.pose.yaw = 3;
+  const Action around = r.say("turn around");
+  ASSERT_EQ(around.kind, Kind::goal);
+  EXPECT_NEAR(around.goal.yaw, std::remainder(3 + kPi, 2 * kPi), 1e-12);
+  r.pose.yaw = 0;
+  const Action quarter = r.brain.interpret({{"action", "turn"}, {"angle", "90"}, {"direction", "right"}}, r.pose);
+  EXPECT_NEAR(quarter.goal.yaw, -kPi / 2, 1e-12);
+}
+
+TEST(Interpreter, RoomsAreVisitedLabelledAndTold) {
+  Robot r;
+  r.rooms.label("kitchen", {10, 0});
+  r.pose = {0, 0, 0};
+  const Action go = r.say("drive to kitchen");
+  ASSERT_EQ(go.kind, Kind::goal);
+  EXPECT_DOUBLE_EQ(go.goal.x, 10);
+  EXPECT_EQ(go.reply, "Going to the kitchen");
+  EXPECT_EQ(r.say("where are you").reply, "I am near the kitchen, which is 10 meters away");
+  r.pose = {4, 5, 1};
+  const Action label = r.say("this is the kitchen");  // moved: the kitchen is here now
+  EXPECT_EQ(label.kind, Kind::label);
+  EXPECT_EQ(label.room, "kitchen");
+  EXPECT_DOUBLE_EQ(r.rooms.find("kitchen")->x, 4);
+  EXPECT_EQ(r.say("where are you").reply, "I am in the kitchen");
+  r.rooms.label("office", {6, 5});
+  EXPECT_EQ(r.brain.interpret({{"action", "near"}}, r.pose).reply,
+            "Near me are the kitchen (0 meters) and the office (2 meters)");
+}
+
+TEST(Interpreter, HeadHelpSmallTalkAndExit) {
+  Robot r;
+  const Action head = r.say("head right");
+  EXPECT_EQ(head.kind, Kind::head);
+  EXPECT_EQ(head.part, "head");
+  EXPECT_EQ(head.state, "pan=right");
+  const Action eyes = r.say("close your eyes");
+  EXPECT_EQ(eyes.part, "eyelids");
+  EXPECT_EQ(eyes.state, "state=closed");
+  EXPECT_NE(r.brain.interpret({{"action", "help"}}, r.pose).reply.find("Say stop at any time"), std::string::npos);
+  EXPECT_EQ(r.brain.interpret({{"action", "smalltalk"}, {"topic", "name"}}, r.pose).reply, "My name is Scitos");
+  EXPECT_EQ(r.brain.interpret({{"action", "exit"}}, r.pose).kind, Kind::exit);
+}
+
+}  // namespace
