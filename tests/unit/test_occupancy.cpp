@@ -7,33 +7,14 @@
 #include <fstream>
 
 #include "occupancy.hpp"
+#include "test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace beckon::nav;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "beckon-map-XXXXXX").string();
-    path_ = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name, std::ios::binary) << text;
-    return path_ / name;
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using beckon::test::TempDir;
 
 // A binary PGM: rows top to bottom as the image stores them; 0 = black (occupied), 254 = free.
 fs::path write_pgm(const TempDir& dir, const std::string& name, const std::vector<std::string>& rows) {

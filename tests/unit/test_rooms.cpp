@@ -12,33 +12,14 @@
 #include <random>
 
 #include "rooms.hpp"
+#include "test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace beckon::rooms;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "beckon-rooms-XXXXXX").string();
-    path_ = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name) << text;
-    return path_ / name;
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using beckon::test::TempDir;
 
 std::string error_of(const fs::path& file) {
   try {

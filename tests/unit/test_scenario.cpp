@@ -16,6 +16,7 @@
 #include "segmenter.hpp"
 #include "skeleton_body.hpp"
 #include "skeleton_bridge.hpp"
+#include "test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace beckon;
@@ -23,27 +24,7 @@ using namespace beckon::scenario;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "beckon-scenario-test-XXXXXX").string();
-    path_ = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name) << text;
-    return path_ / name;
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using beckon::test::TempDir;
 
 // A scenario file next to a (dummy) deployment file.
 fs::path scenario_file(const TempDir& dir, const std::string& cases) {
