@@ -18,6 +18,23 @@ function(beckon_unit_test name domain)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${BECKON_TEST_ENV}" TIMEOUT 120 LABELS unit)
 endfunction()
 
+# Tests of a library below the bus (no plugins, no DDS entities): one executable from one source,
+# linked with the given libraries; the source, test-plugin and shared-data folders are defined
+# for those that read files (test_util.hpp needs BECKON_TEST_PLUGIN_DIR).
+function(beckon_library_test name source)
+  add_executable(${name} ${source})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${BECKON_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}"
+    BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 120 LABELS unit)
+endfunction()
+
+
 beckon_unit_test(unit_config 150 test_config.cpp)
 beckon_unit_test(unit_loader 151 test_loader.cpp)
 beckon_unit_test(unit_lifecycle 152 test_lifecycle.cpp)
@@ -61,35 +78,16 @@ target_compile_definitions(unit_speech PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT
 # Also in the ASan+UBSan run (31 s there, no findings when added).
 set_tests_properties(unit_speech PROPERTIES TIMEOUT 300 LABELS "unit;speech")
 # DTW library of gesture.dtw (no DDS).
-add_executable(unit_dtw test_dtw.cpp)
-set_target_properties(unit_dtw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(unit_dtw PRIVATE beckon_dtw GTest::gtest GTest::gtest_main)
-target_compile_options(unit_dtw PRIVATE ${BECKON_WARNINGS})
-add_test(NAME unit_dtw COMMAND unit_dtw)
-set_tests_properties(unit_dtw PROPERTIES TIMEOUT 120 LABELS unit)
+beckon_library_test(unit_dtw test_dtw.cpp beckon_dtw)
 # MSR Action3D reading, gesture features and recognition on the shared clips (no DDS).
-add_executable(unit_gesture_data test_gesture_data.cpp)
-set_target_properties(unit_gesture_data PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(unit_gesture_data PRIVATE beckon_dtw beckon_host GTest::gtest GTest::gtest_main)
-target_compile_options(unit_gesture_data PRIVATE ${BECKON_WARNINGS})
-target_compile_definitions(unit_gesture_data PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-  BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}")
-add_test(NAME unit_gesture_data COMMAND unit_gesture_data)
-set_tests_properties(unit_gesture_data PROPERTIES TIMEOUT 120 LABELS unit)
+beckon_library_test(unit_gesture_data test_gesture_data.cpp beckon_dtw beckon_host)
 # gesture.pointing: its geometry library directly, and the plugin on the bus.
 beckon_unit_test(unit_gesture_pointing 170 test_gesture_pointing.cpp)
 target_link_libraries(unit_gesture_pointing PRIVATE gesture_pointing_core)
 add_dependencies(unit_gesture_pointing gesture_pointing)
 # gesture.dtw below the bus: segmentation, the Skeleton bridge, the template database and the
 # recogniser (no DDS entities; the bridge uses the message types).
-add_executable(unit_gesture_recognizer test_gesture_recognizer.cpp)
-set_target_properties(unit_gesture_recognizer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(unit_gesture_recognizer PRIVATE beckon_dtw beckon_host GTest::gtest GTest::gtest_main)
-target_compile_options(unit_gesture_recognizer PRIVATE ${BECKON_WARNINGS})
-target_compile_definitions(unit_gesture_recognizer PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-  BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}")
-add_test(NAME unit_gesture_recognizer COMMAND unit_gesture_recognizer)
-set_tests_properties(unit_gesture_recognizer PROPERTIES TIMEOUT 120 LABELS unit)
+beckon_library_test(unit_gesture_recognizer test_gesture_recognizer.cpp beckon_dtw beckon_host)
 # skeleton.openni2: without NiTE2 (wait and error modes), and its tracking path against a stand-in
 # for NiTE2 + OpenNI2 (tests/unit/fake_nite2.cpp, test-only, outside the folders the host scans).
 add_library(fake_nite2 SHARED fake_nite2.cpp)
@@ -111,42 +109,12 @@ beckon_unit_test(unit_turtlebot 172 test_turtlebot.cpp)
 add_dependencies(unit_turtlebot turtlebot diffdrive_sim intent_keywords)
 # Scenarios (tools/scenario): the format, tracks measured by gesture.pointing's and gesture.dtw's
 # code, verdicts on bus logs (no DDS entities).
-add_executable(unit_scenario test_scenario.cpp)
-set_target_properties(unit_scenario PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(unit_scenario PRIVATE beckon_scenario gesture_pointing_core beckon::audio beckon_host GTest::gtest GTest::gtest_main)
-target_compile_options(unit_scenario PRIVATE ${BECKON_WARNINGS})
-target_compile_definitions(unit_scenario PRIVATE BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}")  # test_util.hpp (TempDir)
-add_test(NAME unit_scenario COMMAND unit_scenario)
-set_tests_properties(unit_scenario PROPERTIES TIMEOUT 120 LABELS unit)
+beckon_library_test(unit_scenario test_scenario.cpp beckon_scenario gesture_pointing_core beckon::audio beckon_host)
 # fusion.interpreter's map of known rooms (issue 6, in progress; no DDS).
-add_executable(unit_rooms test_rooms.cpp)
-set_target_properties(unit_rooms PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(unit_rooms PRIVATE interpreter_rooms beckon_host GTest::gtest GTest::gtest_main)
-target_compile_options(unit_rooms PRIVATE ${BECKON_WARNINGS})
-target_compile_definitions(unit_rooms PRIVATE BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}")  # test_util.hpp (TempDir)
-add_test(NAME unit_rooms COMMAND unit_rooms)
-set_tests_properties(unit_rooms PROPERTIES TIMEOUT 120 LABELS unit)
+beckon_library_test(unit_rooms test_rooms.cpp interpreter_rooms beckon_host)
 # backend.scitos's navigation simulator core: occupancy maps and paths (issue 6, in progress).
-add_executable(unit_occupancy test_occupancy.cpp)
-set_target_properties(unit_occupancy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(unit_occupancy PRIVATE scitos_core beckon_host GTest::gtest GTest::gtest_main)
-target_compile_options(unit_occupancy PRIVATE ${BECKON_WARNINGS})
-target_compile_definitions(unit_occupancy PRIVATE BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}")  # test_util.hpp (TempDir)
-add_test(NAME unit_occupancy COMMAND unit_occupancy)
-set_tests_properties(unit_occupancy PROPERTIES TIMEOUT 120 LABELS unit)
+beckon_library_test(unit_occupancy test_occupancy.cpp scitos_core beckon_host)
 # fusion.interpreter's decisions on sentences of scitos.gram (issue 6, in progress; no DDS).
-add_executable(unit_interpreter test_interpreter.cpp)
-set_target_properties(unit_interpreter PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(unit_interpreter PRIVATE interpreter_core beckon_grammar GTest::gtest GTest::gtest_main)
-target_compile_options(unit_interpreter PRIVATE ${BECKON_WARNINGS})
-target_compile_definitions(unit_interpreter PRIVATE BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_test(NAME unit_interpreter COMMAND unit_interpreter)
-set_tests_properties(unit_interpreter PROPERTIES TIMEOUT 120 LABELS unit)
+beckon_library_test(unit_interpreter test_interpreter.cpp interpreter_core beckon_grammar)
 # backend.scitos's motor safety (issue 6, in progress; no DDS).
-add_executable(unit_scitos_safety test_scitos_safety.cpp)
-set_target_properties(unit_scitos_safety PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(unit_scitos_safety PRIVATE scitos_core GTest::gtest GTest::gtest_main)
-target_compile_options(unit_scitos_safety PRIVATE ${BECKON_WARNINGS})
-add_test(NAME unit_scitos_safety COMMAND unit_scitos_safety)
-set_tests_properties(unit_scitos_safety PROPERTIES TIMEOUT 60 LABELS unit)
+beckon_library_test(unit_scitos_safety test_scitos_safety.cpp scitos_core)
