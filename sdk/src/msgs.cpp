@@ -26,6 +26,7 @@ struct Fields;  // Fields<T>::visit(visitor, sample) calls visitor(name, member)
 BECKON_FIELDS(builtin_interfaces_msg_dds__Time_, F("sec", sec_); F("nanosec", nanosec_));
 BECKON_FIELDS(std_msgs_msg_dds__Header_, F("stamp", stamp_); F("frame_id", frame_id_));
 BECKON_FIELDS(std_msgs_msg_dds__String_, F("data", data_));
+BECKON_FIELDS(std_msgs_msg_dds__Bool_, F("data", data_));
 BECKON_FIELDS(geometry_msgs_msg_dds__Vector3_, F("x", x_); F("y", y_); F("z", z_));
 BECKON_FIELDS(geometry_msgs_msg_dds__Point_, F("x", x_); F("y", y_); F("z", z_));
 BECKON_FIELDS(geometry_msgs_msg_dds__Quaternion_, F("x", x_); F("y", y_); F("z", z_); F("w", w_));
@@ -35,6 +36,8 @@ BECKON_FIELDS(geometry_msgs_msg_dds__PoseWithCovariance_, F("pose", pose_); F("c
 BECKON_FIELDS(geometry_msgs_msg_dds__Twist_, F("linear", linear_); F("angular", angular_));
 BECKON_FIELDS(geometry_msgs_msg_dds__TwistStamped_, F("header", header_); F("twist", twist_));
 BECKON_FIELDS(geometry_msgs_msg_dds__TwistWithCovariance_, F("twist", twist_); F("covariance", covariance_));
+BECKON_FIELDS(sensor_msgs_msg_dds__JointState_, F("header", header_); F("name", name_); F("position", position_);
+              F("velocity", velocity_); F("effort", effort_));
 BECKON_FIELDS(nav_msgs_msg_dds__Odometry_, F("header", header_); F("child_frame_id", child_frame_id_);
               F("pose", pose_); F("twist", twist_));
 BECKON_FIELDS(beckon_msg_KeyValue, F("key", key); F("value", value));
@@ -266,6 +269,7 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<builtin_interfaces_msg_dds__Time_>(),
       make_support<std_msgs_msg_dds__Header_>(),
       make_support<std_msgs_msg_dds__String_>(),
+      make_support<std_msgs_msg_dds__Bool_>(),
       make_support<geometry_msgs_msg_dds__Vector3_>(),
       make_support<geometry_msgs_msg_dds__Point_>(),
       make_support<geometry_msgs_msg_dds__Quaternion_>(),
@@ -273,6 +277,7 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<geometry_msgs_msg_dds__PoseStamped_>(),
       make_support<geometry_msgs_msg_dds__Twist_>(),
       make_support<geometry_msgs_msg_dds__TwistStamped_>(),
+      make_support<sensor_msgs_msg_dds__JointState_>(),
       make_support<nav_msgs_msg_dds__Odometry_>(),
       make_support<beckon_msg_Utterance>(),
       make_support<beckon_msg_Intent>(),

@@ -144,7 +144,7 @@ Json fill(const Json& skeleton, int& n) {
     case Json::Kind::integer: return Json(static_cast<long long>(++n % 90 + 1));
     case Json::Kind::real: return Json(0.25 * ++n - 3.0);
     case Json::Kind::string: return Json("s" + std::to_string(++n) + " \"q\" \\ \n\t\x01 \xC3\xA9 /");
-    case Json::Kind::boolean: return Json(++n % 2 == 0);
+    case Json::Kind::boolean: return Json(++n % 2 == 1);
     case Json::Kind::array: {
       Json out = Json::array();
       for (const Json& item : skeleton.as_array()) out.push_back(fill(item, n));
@@ -174,6 +174,11 @@ void fill_sequences(std::string_view type, Json& v) {
   } else if (type == "beckon::msg::AudioChunk") {
     v["samples"] = Json::parse("[0,1,-1,32767,-32768]");  // int16 limits survive the round trip
     v["sequence"] = Json(9007199254740993LL);
+  } else if (type == "sensor_msgs::msg::dds_::JointState_") {
+    v["name"] = Json::parse(R"(["HeadPan","EyeLidLeft"])");
+    v["position"] = Json::parse("[45.5,-0.25]");
+    v["velocity"] = Json::parse("[1.5]");
+    v["effort"] = Json::parse("[]");
   } else if (type == "beckon::msg::Health") {
     v["rejected"] = Json(4294967295LL);  // uint32 max
     v["heartbeat"] = Json(9007199254740993LL);
@@ -202,7 +207,7 @@ bool first_real(Json& v, std::vector<Json*>& path) {
 
 TEST(Codec, RegistryIsComplete) {
   const auto& types = all_types();
-  EXPECT_EQ(types.size(), 24u);
+  EXPECT_EQ(types.size(), 26u);
   std::set<std::string_view> names;
   for (const TypeSupport* t : types) {
     EXPECT_TRUE(names.insert(t->name).second) << "twice: " << t->name;

@@ -4,6 +4,7 @@
 
 #include <dds/dds.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -47,6 +48,7 @@ struct MsgTraits;
 BECKON_MSG_TRAITS(builtin_interfaces_msg_dds__Time_, "builtin_interfaces::msg::dds_::Time_");
 BECKON_MSG_TRAITS(std_msgs_msg_dds__Header_, "std_msgs::msg::dds_::Header_");
 BECKON_MSG_TRAITS(std_msgs_msg_dds__String_, "std_msgs::msg::dds_::String_");
+BECKON_MSG_TRAITS(std_msgs_msg_dds__Bool_, "std_msgs::msg::dds_::Bool_");
 BECKON_MSG_TRAITS(geometry_msgs_msg_dds__Vector3_, "geometry_msgs::msg::dds_::Vector3_");
 BECKON_MSG_TRAITS(geometry_msgs_msg_dds__Point_, "geometry_msgs::msg::dds_::Point_");
 BECKON_MSG_TRAITS(geometry_msgs_msg_dds__Quaternion_, "geometry_msgs::msg::dds_::Quaternion_");
@@ -54,6 +56,7 @@ BECKON_MSG_TRAITS(geometry_msgs_msg_dds__Pose_, "geometry_msgs::msg::dds_::Pose_
 BECKON_MSG_TRAITS(geometry_msgs_msg_dds__PoseStamped_, "geometry_msgs::msg::dds_::PoseStamped_");
 BECKON_MSG_TRAITS(geometry_msgs_msg_dds__Twist_, "geometry_msgs::msg::dds_::Twist_");
 BECKON_MSG_TRAITS(geometry_msgs_msg_dds__TwistStamped_, "geometry_msgs::msg::dds_::TwistStamped_");
+BECKON_MSG_TRAITS(sensor_msgs_msg_dds__JointState_, "sensor_msgs::msg::dds_::JointState_");
 BECKON_MSG_TRAITS(nav_msgs_msg_dds__Odometry_, "nav_msgs::msg::dds_::Odometry_");
 BECKON_MSG_TRAITS(beckon_msg_Utterance, "beckon::msg::Utterance");
 BECKON_MSG_TRAITS(beckon_msg_Intent, "beckon::msg::Intent");
@@ -164,6 +167,27 @@ inline void assign(dds_sequence_string& seq, const std::vector<std::string>& ite
   seq._maximum = seq._length = static_cast<std::uint32_t>(items.size());
   seq._release = true;
   for (std::size_t i = 0; i < items.size(); ++i) assign(seq._buffer[i], items[i]);
+}
+
+inline void assign(dds_sequence_double& seq, const std::vector<double>& items) {
+  dds_free(seq._buffer);
+  std::memset(&seq, 0, sizeof seq);
+  if (items.empty()) return;
+  seq._buffer = static_cast<double*>(dds_alloc(sizeof(double) * items.size()));
+  seq._maximum = seq._length = static_cast<std::uint32_t>(items.size());
+  seq._release = true;
+  std::memcpy(seq._buffer, items.data(), sizeof(double) * items.size());
+}
+
+// A planar heading as a ROS quaternion (rotation about z), and back (ZYX yaw of any non-zero
+// quaternion, unit or not; NaN for a zero one).
+inline geometry_msgs_msg_dds__Quaternion_ yaw_quaternion(double yaw) {
+  return {0, 0, std::sin(yaw / 2), std::cos(yaw / 2)};
+}
+inline double yaw_of(const geometry_msgs_msg_dds__Quaternion_& q) {
+  if (q.x_ == 0 && q.y_ == 0 && q.z_ == 0 && q.w_ == 0) return std::nan("");
+  // This form of the ZYX yaw does not change when the quaternion is scaled.
+  return std::atan2(2 * (q.w_ * q.z_ + q.x_ * q.y_), q.w_ * q.w_ + q.x_ * q.x_ - q.y_ * q.y_ - q.z_ * q.z_);
 }
 
 inline Slots slots_of(const dds_sequence_beckon_msg_KeyValue& seq) {
