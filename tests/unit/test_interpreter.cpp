@@ -130,4 +130,47 @@ TEST(Interpreter, HeadHelpSmallTalkAndExit) {
   EXPECT_EQ(r.brain.interpret({{"action", "exit"}}, r.pose).kind, Kind::exit);
 }
 
+TEST(Interpreter, AStopRefusesMotionUntilResetAndResumeSendsTheInterruptedGoalAgain) {
+  Robot r;
+  r.rooms.label("kitchen", {4, 0});
+  const Action go = r.say("go to the kitchen");
+  ASSERT_EQ(go.kind, Kind::goal);
+  r.pose = {1.5, 0, 0};  // on the way
+  r.brain.update(r.pose);
+  ASSERT_TRUE(r.brain.goal());
+  EXPECT_EQ(r.say("stop").kind, Kind::stop);
+  r.brain.set_stopped(true);  // the backend's latched state
+  r.brain.update(r.pose);
+  for (const char* motion : {"go to the kitchen", "drive forward", "move two meters forward", "resume"}) {
+    const Action refused = r.say(motion);
+    EXPECT_TRUE(refused.refused) << motion;
+    EXPECT_EQ(refused.kind, Kind::none) << motion;
+    EXPECT_NE(refused.reply.find("Say reset"), std::string::npos) << motion;
+  }
+  EXPECT_EQ(r.say("where are you").kind, Kind::none);  // talking still works
+  EXPECT_EQ(r.say("reset the emergency stop").kind, Kind::reset);
+  r.brain.set_stopped(false);
+  EXPECT_TRUE(r.say("reset").reply.find("not on") != std::string::npos);
+  const Action resumed = r.say("continue");
+  ASSERT_EQ(resumed.kind, Kind::goal);
+  EXPECT_DOUBLE_EQ(resumed.goal.x, 4);
+  EXPECT_EQ(resumed.room, "kitchen");
+  EXPECT_EQ(resumed.reply, "Resuming. Going to the kitchen");
+  r.pose = {3.9, 0.1, 0.05};  // arrived: nothing left to resume
+  r.brain.update(r.pose);
+  EXPECT_FALSE(r.brain.goal());
+  const Action nothing = r.say("resume");
+  EXPECT_TRUE(nothing.refused);
+  EXPECT_EQ(nothing.reply, "There is nothing to resume");
+}
+
+TEST(Interpreter, DrivingByHandReplacesTheGoalAndATurnIsReachedOnlyWhenItsYawIs) {
+  Robot r;
+  ASSERT_EQ(r.say("turn around").kind, Kind::goal);
+  r.brain.update(r.pose);  // same place, wrong heading: not there yet
+  EXPECT_TRUE(r.brain.goal());
+  EXPECT_EQ(r.say("drive forward").kind, Kind::velocity);
+  EXPECT_FALSE(r.brain.goal());
+}
+
 }  // namespace

@@ -77,6 +77,24 @@ Action Interpreter::move(const Slots& s, const Pose2D& pose) const {
 }
 
 Action Interpreter::interpret(const Slots& s, const Pose2D& pose) {
+  Action a = decide(s, pose);
+  const bool motion = a.kind == Action::Kind::velocity || a.kind == Action::Kind::goal;
+  if (motion && stopped_)
+    return reply("My emergency stop is on. Say reset to release it", true);
+  if (a.kind == Action::Kind::goal) goal_ = a;
+  if (a.kind == Action::Kind::velocity) goal_.reset();  // driving by hand replaces the goal
+  return a;
+}
+
+void Interpreter::update(const Pose2D& pose) {
+  if (!goal_ || stopped_) return;  // a stopped goal stays, to be resumed
+  const Pose2D& g = goal_->goal;
+  if (std::hypot(g.x - pose.x, g.y - pose.y) <= config_.arrive_distance &&
+      std::fabs(wrap(g.yaw - pose.yaw)) <= config_.arrive_yaw)
+    goal_.reset();
+}
+
+Action Interpreter::decide(const Slots& s, const Pose2D& pose) {
   const std::string action = get(s, "action");
   Action a;
   if (action == "forward" || action == "backward") {
@@ -91,6 +109,14 @@ Action Interpreter::interpret(const Slots& s, const Pose2D& pose) {
   } else if (action == "stop") {
     a.kind = Action::Kind::stop;
     a.reply = "Stopping";
+  } else if (action == "reset") {
+    if (!stopped_) return reply("My stop is not on");
+    a.kind = Action::Kind::reset;
+    a.reply = "Releasing my stop";
+  } else if (action == "resume") {
+    if (!goal_) return reply("There is nothing to resume", true);
+    a = *goal_;
+    a.reply = "Resuming. " + a.reply;
   } else if (action == "turn") {
     const auto angle = number(s, "angle");
     if (!angle || *angle <= 0 || *angle > 360) return reply("How far should I turn?", true);
@@ -106,7 +132,9 @@ Action Interpreter::interpret(const Slots& s, const Pose2D& pose) {
     const auto at = rooms_.find(room);
     if (!at) return reply("I do not know the " + rooms::spoken(room), true);
     a.kind = Action::Kind::goal;
-    a.goal = {at->x, at->y, std::atan2(at->y - pose.y, at->x - pose.x)};
+    // Facing the way it came; a robot already there keeps its heading.
+    const bool there = std::hypot(at->y - pose.y, at->x - pose.x) < config_.arrive_distance;
+    a.goal = {at->x, at->y, there ? pose.yaw : std::atan2(at->y - pose.y, at->x - pose.x)};
     a.room = room;
     a.reply = "Going to the " + rooms::spoken(room);
   } else if (action == "label") {
@@ -132,7 +160,7 @@ Action Interpreter::interpret(const Slots& s, const Pose2D& pose) {
   } else if (action == "help") {
     a = reply("I can drive forward or backward, faster or slower, turn, move a number of meters, go to a room "
               "I know, learn where a room is, tell you where I am and which places are near, and move my head, "
-              "eyes and lights. Say stop at any time.");
+              "eyes and lights. Say stop at any time, then reset and resume.");
   } else if (action == "smalltalk") {
     const std::string topic = get(s, "topic");
     a = reply(topic == "greeting"    ? "Hello, nice to meet you"

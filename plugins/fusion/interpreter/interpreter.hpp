@@ -1,7 +1,7 @@
-// Seed 001's voice interpreter as a decision core (issue 6, in progress): the slots of one
-// understood sentence (configs/grammars/scitos.gram) and the robot's pose become one action for
-// the robot and a reply to speak. No DDS and no clock: fusion.interpreter will feed it intents
-// and odometry, and publish what it decides.
+// Seed 001's voice interpreter as a decision core: the slots of one understood sentence
+// (configs/grammars/scitos.gram) and the robot's pose become one action for the robot and a reply
+// to speak. No DDS and no clock: fusion.interpreter feeds it intents, odometry and the robot's stop
+// state, and publishes what it decides.
 #pragma once
 
 #include <map>
@@ -24,6 +24,8 @@ struct Config {
   double max_speed = 1.4;      // the Scitos' limits (REFERENCE.md): 1.4 m/s, 200 deg/s
   double max_turn_speed = 3.49;
   double max_move = 20;        // m: a longer "move N metres" is refused as a mishearing
+  double arrive_distance = 0.3;  // m: a goal this close (and arrive_yaw) counts as reached
+  double arrive_yaw = 0.2;       // rad
 };
 
 struct Action {
@@ -31,7 +33,8 @@ struct Action {
     none,      // only a reply (where, help, small talk, a refusal)
     velocity,  // drive: linear, angular for duration (0: until the next command)
     goal,      // navigate: goal in the map frame
-    stop,      // zero velocity and cancel any goal
+    stop,      // zero velocity, cancel any goal, engage the latched stop
+    reset,     // ask the robot to release its stop
     head,      // RoboHead: part (head, eyes, eyelids, leds, lights) and state
     label,     // the current pose was saved as room `room` (the caller saves the file)
     exit,
@@ -52,14 +55,25 @@ class Interpreter {
   Interpreter(Config config, rooms::RoomMap& rooms) : config_(config), rooms_(rooms) {}
   // One sentence's slots (at least `action`) at the robot's pose.
   Action interpret(const Slots& slots, const Pose2D& pose);
+  // The robot's pose moved: a goal it reached is no longer there to resume.
+  void update(const Pose2D& pose);
+  // The robot's latched stop (published by the backend): while on, motion is refused with a reply
+  // that says how to release it.
+  void set_stopped(bool stopped) { stopped_ = stopped; }
+  bool stopped() const { return stopped_; }
   double speed() const { return speed_; }
+  // The goal being driven to, or the one a stop interrupted (what "resume" sends again).
+  const std::optional<Action>& goal() const { return goal_; }
 
  private:
+  Action decide(const Slots& s, const Pose2D& pose);
   Action move(const Slots& s, const Pose2D& pose) const;
   Config config_;
   rooms::RoomMap& rooms_;
   double speed_ = config_.cruise_speed;
   double turn_ = config_.turn_speed;
+  bool stopped_ = false;
+  std::optional<Action> goal_;
 };
 
 // `offset` metres ahead (x) and to the left (y) of `pose`, in the map frame: the pose composed
