@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -36,18 +38,52 @@ std::optional<std::string> utterance_text(std::string_view line) {
   return std::string(text);
 }
 
-std::vector<std::string> read_command_file(const std::string& path) {
+// One utterance of a command file, and the extra time to wait after it (`@pause N` lines).
+struct FileLine {
+  std::string text;
+  double pause_after = 0;  // s, on top of the interval
+};
+struct CommandFile {
+  double leading_pause = 0;  // s, @pause lines before the first utterance (added to start_delay)
+  std::vector<FileLine> lines;
+};
+
+// "@pause 8" -> 8; throws naming the file and line for any other '@' line.
+double pause_seconds(std::string_view directive, const std::string& path, int line_no) {
+  const auto bad = [&](const std::string& why) {
+    return std::runtime_error(path + ":" + std::to_string(line_no) + ": " + why);
+  };
+  constexpr std::string_view kPause = "@pause";
+  if (directive.substr(0, kPause.size()) != kPause)
+    throw bad("unknown directive '" + std::string(directive) + "' (the one directive is '@pause SECONDS')");
+  const std::string number(directive.substr(kPause.size()));
+  char* end = nullptr;
+  const double s = std::strtod(number.c_str(), &end);
+  if (end == number.c_str() || std::string_view(end).find_first_not_of(kBlank) != std::string_view::npos ||
+      !std::isfinite(s) || s < 0 || s > 3600)
+    throw bad("'@pause' wants a number of seconds in 0..3600, not '" + number + "'");
+  return s;
+}
+
+CommandFile read_command_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw std::runtime_error("cannot read command file '" + path + "': it is a directory");
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read command file '" + path + "': " + std::strerror(errno));
-  std::vector<std::string> utterances;
+  CommandFile file;
   std::string line;
-  while (std::getline(in, line))
-    if (auto text = utterance_text(line)) utterances.push_back(std::move(*text));
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    auto text = utterance_text(line);
+    if (!text) continue;
+    if (text->front() == '@') {
+      (file.lines.empty() ? file.leading_pause : file.lines.back().pause_after) += pause_seconds(*text, path, line_no);
+      continue;
+    }
+    file.lines.push_back({std::move(*text), 0});
+  }
   if (in.bad()) throw std::runtime_error("error while reading command file '" + path + "'");
-  return utterances;
+  return file;
 }
 
 }  // namespace
@@ -91,10 +127,11 @@ class TextConsole : public beckon::Plugin {
     file_lines_.clear();
     next_line_ = 0;
     if (!file_.empty()) {
-      file_lines_ = read_command_file(file_);
-      interval_ = beckon::seconds(param<double>("interval"));
+      CommandFile file = read_command_file(file_);
+      file_lines_ = std::move(file.lines);
+      interval_s_ = param<double>("interval");
       // Host timers only, so the replay clock plays the file the same way every run.
-      after(beckon::seconds(param<double>("start_delay")), [this] { play_next_line(); });
+      after(beckon::seconds(param<double>("start_delay") + file.leading_pause), [this] { play_next_line(); });
     }
   }
 
@@ -118,9 +155,15 @@ class TextConsole : public beckon::Plugin {
   }
 
   void play_next_line() {
-    if (next_line_ < file_lines_.size()) emit(file_lines_[next_line_++]);
+    double pause = 0;
+    if (next_line_ < file_lines_.size()) {
+      emit(file_lines_[next_line_].text);
+      pause = file_lines_[next_line_++].pause_after;
+    }
     if (next_line_ < file_lines_.size())
-      after(interval_, [this] { play_next_line(); });
+      after(beckon::seconds(interval_s_ + pause), [this] { play_next_line(); });
+    else if (pause > 0)  // a pause after the last line holds the end of input back
+      after(beckon::seconds(pause), [this] { input_finished(); });
     else
       input_finished();
   }
@@ -181,9 +224,9 @@ class TextConsole : public beckon::Plugin {
 
   beckon::Publisher<beckon_msg_Utterance> utterance_;
   std::string file_;
-  std::vector<std::string> file_lines_;  // utterances of the file, comments and blanks dropped
+  std::vector<FileLine> file_lines_;  // utterances of the file, comments and blanks dropped
   std::size_t next_line_ = 0;
-  beckon::nanoseconds interval_{0};
+  double interval_s_ = 0;
   bool active_ = false;
   bool stdin_ended_ = false;
   std::uint64_t activation_ = 0;  // lines posted by an earlier activation's reader are stale
