@@ -12,7 +12,8 @@ add_executable(beckon_integration_tests
   grammar_cli_test.cpp
   speech_eval_test.cpp
   gesture_test.cpp
-  turtlebot_test.cpp)
+  turtlebot_test.cpp
+  scitos_test.cpp)
 target_include_directories(beckon_integration_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/sdk/include)  # beckon/json.hpp only (header-only); nothing of beckon is linked
@@ -112,7 +113,8 @@ beckon_integration_test(Bus.RosStringSentenceBecomesIntent 120)
 beckon_integration_test(Conformance.EveryBundledLibraryAndListedTypePasses 300 conformance)
 beckon_integration_test(Conformance.CheckRejectsNonPlugins 30)
 # ... and each bundled type by name, the way a user certifies an installed plugin.
-foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim backend.turtlebot output.espeak audio.direction skeleton.file replay.file gesture.dtw gesture.pointing skeleton.openni2 fusion.integrator)
+foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim backend.turtlebot output.espeak audio.direction skeleton.file replay.file gesture.dtw gesture.pointing skeleton.openni2 fusion.integrator
+    fusion.interpreter backend.scitos backend.navigation_sim)
   add_test(NAME conformance.${type} COMMAND beckon check ${type})
   set_tests_properties(conformance.${type} PROPERTIES
     ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)
@@ -134,3 +136,9 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/tests/interop ${CMAKE_CURRENT_BINARY_DIR}
 add_dependencies(beckon_integration_tests ros2_peer)
 target_compile_definitions(beckon_integration_tests PRIVATE BECKON_ROS2_PEER="$<TARGET_FILE:ros2_peer>")
 beckon_integration_test(TurtleBotInterop.DrivesARos2PeerClosedOnItsOdometryAndStopsIt 120)
+# 11. the Scitos G5 deployment (issue 6), typed sessions under the replay clock, judged from the bus log
+beckon_integration_test(Scitos.ScriptedSessionGivesTheRightRobotCommandsAndReplies 240)
+beckon_integration_test(Scitos.BadCommandsAreRefusedAloudAndNothingMoves 120)
+beckon_integration_test(Scitos.TheBumperLatchesTheStopUntilAReset 120)
+beckon_integration_test(Scitos.CorruptRoomsFileAndMissingMapAreRefused 120)
+beckon_integration_test(Scitos.ABadDirectiveInACommandFileNamesTheLine 60)

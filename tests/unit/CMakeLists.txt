@@ -110,11 +110,11 @@ add_dependencies(unit_turtlebot turtlebot diffdrive_sim intent_keywords)
 # Scenarios (tools/scenario): the format, tracks measured by gesture.pointing's and gesture.dtw's
 # code, verdicts on bus logs (no DDS entities).
 beckon_library_test(unit_scenario test_scenario.cpp beckon_scenario gesture_pointing_core beckon::audio beckon_host)
-# fusion.interpreter's map of known rooms (issue 6, in progress; no DDS).
+# fusion.interpreter's map of known rooms (no DDS).
 beckon_library_test(unit_rooms test_rooms.cpp interpreter_rooms beckon_host)
-# backend.scitos's navigation simulator core: occupancy maps and paths (issue 6, in progress).
-beckon_library_test(unit_occupancy test_occupancy.cpp scitos_core beckon_host)
-# fusion.interpreter's decisions on sentences of scitos.gram (issue 6, in progress; no DDS).
+# backend.navigation_sim's core: occupancy maps and paths (no DDS).
+beckon_library_test(unit_occupancy test_occupancy.cpp navigation_core beckon_host)
+# fusion.interpreter's decisions on sentences of scitos.gram (no DDS).
 beckon_library_test(unit_interpreter test_interpreter.cpp interpreter_core beckon_grammar)
-# backend.scitos's motor safety (issue 6, in progress; no DDS).
+# backend.scitos's motor safety (no DDS).
 beckon_library_test(unit_scitos_safety test_scitos_safety.cpp scitos_core)

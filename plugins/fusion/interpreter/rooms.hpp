@@ -6,7 +6,7 @@
 //     students: [64.05, 14.68]
 //
 // answering "where are you" from the nearest room (a 2-d k-d tree) in the seed's three bands.
-// No DDS: fusion.interpreter (issue 6, in progress) and its tests use it directly.
+// No DDS: fusion.interpreter and its tests use it directly.
 #pragma once
 
 #include <filesystem>

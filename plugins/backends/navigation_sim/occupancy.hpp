@@ -1,6 +1,6 @@
 // Occupancy maps in ROS map_server's format (a YAML file naming a PGM image) and paths on them:
 // A* on the 8-connected grid after growing the obstacles by the robot's radius, then shortened
-// along lines of sight. The core of the Scitos navigation simulator (issue 6, in progress); no
+// along lines of sight. The core of backend.navigation_sim; no
 // DDS, and OpenCV (which reads the image) stays in occupancy.cpp.
 #pragma once
 

@@ -1,0 +1,50 @@
+# Seed 001 in simulation: the MetraLabs Scitos G5's voice interface on a simulated floor. Typed
+# commands (text.console) and spoken ones (audio.file -> speech.pocketsphinx) go through
+# scitos.gram (intent.grammar) to fusion.interpreter, which decides with the pose and the known
+# rooms; backend.scitos sends velocity, nav2 goals and RoboHead joints over ROS 2 topics;
+# backend.navigation_sim stands in for the robot and nav2 (A* on configs/maps/scitos-lab.yaml).
+# Replies are spoken by output.espeak (WAV files).
+#   bash tools/demo-scitos.sh                       # a spoken-and-typed session (README)
+#   SCITOS_COMMANDS=my-session.txt SCITOS_ROOMS=/tmp/rooms.yaml beckon run configs/scitos-sim.yaml
+# "this is the X" rewrites the rooms file: point SCITOS_ROOMS at a copy you own.
+beckon: 1
+name: scitos-sim
+domain: ${ROS_DOMAIN_ID:-0}
+clock: realtime
+linger: 2
+qos:
+  beckon/audio: {reliability: reliable, depth: 1000}   # not one chunk lost, even under replay
+instances:
+  - name: keyboard
+    plugin: text.console
+    params:
+      file: ${SCITOS_COMMANDS:-scitos-commands.txt}   # relative to this file
+      interval: 3
+  - name: microphone
+    plugin: audio.file
+    params:
+      input: ${SCITOS_SPEECH:-}   # spoken commands: a folder of WAV files (by name) or a labels .tsv
+      gap: 1.0
+      rate: 16000
+      mono: true
+  - name: ears
+    plugin: speech.pocketsphinx
+    params:
+      grammar: grammars/scitos.gram
+      pronunciations: ["scitos S AY T OW S", "leds EH L IY D Z"]   # not in CMUdict
+  - name: grammar
+    plugin: intent.grammar
+    params: {grammar: grammars/scitos.gram}
+  - name: interpreter
+    plugin: fusion.interpreter
+    params:
+      rooms: ${SCITOS_ROOMS:-maps/scitos-lab-rooms.yaml}
+  - name: base
+    plugin: backend.scitos
+  - name: robot
+    plugin: backend.navigation_sim
+    params:
+      map: maps/scitos-lab.yaml
+      start: [1.0, 4.0, 0]    # in the corridor, facing the kitchen's end
+  - name: voice
+    plugin: output.espeak

@@ -1,0 +1,266 @@
+// Issue 6: the Scitos G5 deployment (configs/scitos-sim.yaml) run as a user runs it — typed
+// commands through scitos.gram, fusion.interpreter, backend.scitos and the navigation simulator
+// on the real bus under the replay clock — and judged from its bus log: the robot commands on the
+// ROS 2 topics, the spoken replies, the latched stop, the pose, the rooms file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "support/beckon_env.hpp"
+
+namespace beckon::itest {
+namespace {
+
+constexpr int kDomainSession = 232;  // see support/beckon_env.hpp for the others
+constexpr int kDomainBadInput = 180;
+constexpr int kDomainBumper = 181;
+constexpr int kDomainRefused = 182;
+
+const fs::path kConfig = kSourceDir / "configs" / "scitos-sim.yaml";
+const fs::path kRooms = kSourceDir / "configs" / "maps" / "scitos-lab-rooms.yaml";
+
+struct Logged {
+  double t;  // s since the start of the run
+  std::string topic;
+  Json data;
+};
+
+struct Session {
+  RunResult run;
+  std::vector<Logged> log;
+  std::vector<const Logged*> on(const std::string& topic) const {
+    std::vector<const Logged*> out;
+    for (const Logged& l : log)
+      if (l.topic == topic) out.push_back(&l);
+    return out;
+  }
+  std::vector<std::string> replies() const {
+    std::vector<std::string> out;
+    for (const Logged* l : on("rt/beckon/say"))
+      out.push_back(string_at(l->data, "data").value_or(""));
+    return out;
+  }
+  // When a reply was first spoken (s), or -1.
+  double said_at(const std::string& text) const {
+    for (const Logged* l : on("rt/beckon/say"))
+      if (string_at(l->data, "data").value_or("") == text) return l->t;
+    return -1;
+  }
+  struct Pose {
+    double t, x, y, v;
+  };
+  std::vector<Pose> poses() const {
+    std::vector<Pose> out;
+    for (const Logged* l : on("rt/odom"))
+      out.push_back({l->t, *number_at(l->data, "pose.pose.position.x"),
+                     *number_at(l->data, "pose.pose.position.y"),
+                     *number_at(l->data, "twist.twist.linear.x")});
+    return out;
+  }
+};
+
+// configs/scitos-sim.yaml with typed commands, a copy of the rooms file, on its own domain.
+Session run_session(const TempDir& dir, int domain, const std::string& commands,
+                    const fs::path& rooms, std::vector<std::string> extra = {}) {
+  const fs::path script = dir.write("commands.txt", commands);
+  const fs::path bus_log = dir / "bus.jsonl";
+  std::vector<std::string> args{
+      "run",       kConfig.string(), "--clock", "replay",
+      "--bus-log", bus_log.string(), "--set",   "voice.wav_dir=" + (dir / "voice").string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  SpawnOptions env;
+  env.env = {"ROS_DOMAIN_ID=" + std::to_string(domain), "SCITOS_COMMANDS=" + script.string(),
+             "SCITOS_ROOMS=" + rooms.string()};
+  Session s{beckon(args, dir, 240, env), {}};
+  for (const Json& j : json_lines(read_file(bus_log)))
+    s.log.push_back(
+        {static_cast<double>(j.at("t").as_int()) * 1e-9, j.at("topic").as_string(), j.at("data")});
+  return s;
+}
+
+fs::path rooms_copy(const TempDir& dir) {
+  const fs::path copy = dir / "rooms.yaml";
+  fs::copy_file(kRooms, copy, fs::copy_options::overwrite_existing);
+  return copy;
+}
+
+bool zero_twist(const Json& t) {
+  return number_at(t, "linear.x") == 0.0 && number_at(t, "angular.z") == 0.0;
+}
+
+// Navigate, ask where, relabel a room, stop mid-route, a refused goal while stopped, reset,
+// resume, ask where and for help, move the head.
+TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
+  TempDir dir;
+  const fs::path rooms = rooms_copy(dir);
+  const Session s = run_session(dir, kDomainSession,
+                                read_file(kSourceDir / "configs" / "scitos-commands.txt"), rooms);
+  ASSERT_EQ(s.run.exit.code, 0) << s.run.err;
+
+  // The replies, in order (output.espeak speaks each one; backend.scitos says the reset).
+  const std::vector<std::string> expected = {"Going to the kitchen",
+                                             "I am in the kitchen",
+                                             "Moving 1 meter forward",
+                                             "This is the kitchen. I will remember it",
+                                             "I am in the kitchen",
+                                             "Going to the office",
+                                             "Stopping",
+                                             "My emergency stop is on. Say reset to release it",
+                                             "My stop is released",
+                                             "Resuming. Going to the office",
+                                             "I am in the office"};
+  const std::vector<std::string> replies = s.replies();
+  std::size_t next = 0;
+  for (const std::string& r : replies)
+    if (next < expected.size() && r == expected[next]) ++next;
+  EXPECT_EQ(next, expected.size()) << "missing from the replies, in order: '"
+                                   << expected[std::min(next, expected.size() - 1)] << "'\n"
+                                   << s.run.err;
+  ASSERT_FALSE(replies.empty());
+  EXPECT_EQ(replies.back().rfind("I can drive forward", 0), 0u)
+      << "help comes last: " << replies.back();
+
+  // Navigation goals on nav2's topic, frame map: the kitchen, the step forward, the office, the
+  // stop's cancel (where the robot stands), the office again on resume. The refused museum is not
+  // sent.
+  const auto goals = s.on("rt/goal_pose");
+  ASSERT_EQ(goals.size(), 5u) << s.run.err;
+  for (const Logged* g : goals) EXPECT_EQ(string_at(g->data.at("header"), "frame_id"), "map");
+  EXPECT_NEAR(*number_at(goals[0]->data, "pose.position.x"), 9.5, 1e-9);
+  EXPECT_NEAR(*number_at(goals[0]->data, "pose.position.y"), 1.5, 1e-9);
+  EXPECT_NEAR(*number_at(goals[2]->data, "pose.position.x"), 2.0, 1e-9);
+  EXPECT_NEAR(*number_at(goals[4]->data, "pose.position.y"), 6.8, 1e-9);
+
+  // The stop: latched on, then off after the reset; zero velocity; the robot stands still.
+  const auto stops = s.on("rt/motor_stop");
+  ASSERT_EQ(stops.size(), 3u);
+  EXPECT_EQ(stops[0]->data.at("data").as_bool(), false);
+  EXPECT_EQ(stops[1]->data.at("data").as_bool(), true);
+  EXPECT_EQ(stops[2]->data.at("data").as_bool(), false);
+  const double stop_t = stops[1]->t, reset_t = stops[2]->t;
+  EXPECT_NEAR(goals[3]->t, stop_t, 0.01) << "the stop cancels the route at once";
+  bool zero_after_stop = false;
+  for (const Logged* t : s.on("rt/cmd_vel"))
+    if (t->t >= stop_t && t->t <= stop_t + 0.01) zero_after_stop = zero_twist(t->data);
+  EXPECT_TRUE(zero_after_stop) << "zero on rt/cmd_vel with the stop";
+  std::optional<Session::Pose> halted;
+  for (const Session::Pose& p : s.poses()) {
+    if (p.t < stop_t + 1.0 || p.t > reset_t) continue;  // 1 s to brake from 0.6 m/s at 1 m/s^2
+    if (!halted) halted = p;
+    EXPECT_NEAR(p.x, halted->x, 1e-9) << "moved while stopped at t=" << p.t;
+    EXPECT_NEAR(p.y, halted->y, 1e-9);
+    EXPECT_EQ(p.v, 0.0);
+  }
+  ASSERT_TRUE(halted) << "no odometry between the stop and the reset";
+  EXPECT_GT(std::hypot(halted->x - 2.0, halted->y - 6.8), 3)
+      << "stopped mid-route, far from the office";
+
+  // Resumed to the office: the last pose is there (the simulator's 5 cm tolerance).
+  const auto poses = s.poses();
+  ASSERT_FALSE(poses.empty());
+  EXPECT_NEAR(poses.back().x, 2.0, 0.06);
+  EXPECT_NEAR(poses.back().y, 6.8, 0.06);
+
+  // "this is the kitchen" moved the kitchen to where the robot stood after its step forward.
+  const std::string saved = read_file(rooms);
+  EXPECT_TRUE(contains(saved, "kitchen: [10.4")) << saved;
+  EXPECT_TRUE(contains(saved, "office: [2, 6.7")) << saved;
+
+  // "turn your head to the left": the RoboHead's pan joint on scitos_drivers' topic.
+  const auto head = s.on("rt/head/commanded_state");
+  ASSERT_EQ(head.size(), 1u);
+  EXPECT_EQ(head[0]->data.at("name").as_array().at(0).as_string(), "HeadPan");
+  EXPECT_EQ(head[0]->data.at("position").as_array().at(0).as_double(), 45.0);
+}
+
+// Unknown rooms, absurd, zero and vague distances, turns past a circle, words outside the
+// grammar: each refused aloud, and nothing moves.
+TEST(Scitos, BadCommandsAreRefusedAloudAndNothingMoves) {
+  TempDir dir;
+  const Session s =
+      run_session(dir, kDomainBadInput,
+                  "go to the library\nmove five hundred meters forward\nmove zero meters left\n"
+                  "move to the right\nturn four hundred degrees\ngo to the moon please\n"
+                  "close the door\n",
+                  rooms_copy(dir));
+  ASSERT_EQ(s.run.exit.code, 0) << s.run.err;
+  const std::vector<std::string> replies = s.replies();
+  const std::vector<std::string> expected = {"I do not know the library",
+                                             "I will not move 500 meters; I move at most 20 meters",
+                                             "I will not move 0 meters; I move at most 20 meters",
+                                             "Please tell me how far", "How far should I turn?"};
+  for (const std::string& e : expected)
+    EXPECT_NE(std::find(replies.begin(), replies.end(), e), replies.end())
+        << "no reply '" << e << "'\n"
+        << s.run.err;
+  // "go to the moon please" and "close the door" are not in scitos.gram: intent.grammar asks again.
+  EXPECT_GE(std::count(replies.begin(), replies.end(), "Again, please."), 2);
+  EXPECT_TRUE(s.on("rt/goal_pose").empty());
+  EXPECT_TRUE(s.on("beckon/velocity").empty());
+  for (const Logged* t : s.on("rt/cmd_vel")) EXPECT_TRUE(zero_twist(t->data));
+  for (const Session::Pose& p : s.poses()) {
+    EXPECT_EQ(p.x, 1.0);
+    EXPECT_EQ(p.y, 4.0);
+  }
+}
+
+// Driving into the corridor's end wall: the bumper latches the stop, motion is refused until a
+// reset, and after it the robot backs away.
+TEST(Scitos, TheBumperLatchesTheStopUntilAReset) {
+  TempDir dir;
+  const Session s = run_session(
+      dir, kDomainBumper,
+      "drive forward\n@pause 30\ngo to the lab\nreset\ndrive backward\n@pause 2\nstop\n",
+      rooms_copy(dir));
+  ASSERT_EQ(s.run.exit.code, 0) << s.run.err;
+  const double bumped = s.said_at("My bumper was hit. I stopped. Say reset when the way is clear");
+  ASSERT_GT(bumped, 0) << s.run.err;
+  const auto stops = s.on("rt/motor_stop");
+  ASSERT_GE(stops.size(), 3u);
+  EXPECT_TRUE(stops[1]->data.at("data").as_bool());
+  EXPECT_NEAR(stops[1]->t, bumped, 0.01);
+  EXPECT_GT(s.said_at("My emergency stop is on. Say reset to release it"), bumped);
+  EXPECT_GT(s.said_at("My stop is released"), bumped);
+  // At the wall: the east wall's inner face is at x = 11.95, the robot's radius 0.35.
+  double x_at_wall = 0, x_end = 0;
+  for (const Session::Pose& p : s.poses()) {
+    if (p.t <= bumped + 1) x_at_wall = p.x;
+    x_end = p.x;
+  }
+  EXPECT_GT(x_at_wall, 11.5);
+  EXPECT_LT(x_at_wall, 11.61);
+  EXPECT_LT(x_end, x_at_wall - 0.3) << "backed away after the reset";
+}
+
+// A corrupt rooms file and a missing map stop the deployment before anything runs, with the file
+// named; the rooms file is left as it was.
+TEST(Scitos, CorruptRoomsFileAndMissingMapAreRefused) {
+  TempDir dir;
+  const std::string corrupt = "rooms:\n  kitchen: [1.0, 2.0]\n  lab: [3.0, oops]\n";
+  const fs::path rooms = dir.write("rooms.yaml", corrupt);
+  const Session bad_rooms = run_session(dir, kDomainRefused, "go to the kitchen\n", rooms);
+  EXPECT_NE(bad_rooms.run.exit.code, 0);
+  EXPECT_TRUE(contains(bad_rooms.run.err, rooms.string() + ":3")) << bad_rooms.run.err;
+  EXPECT_EQ(read_file(rooms), corrupt);
+  EXPECT_TRUE(bad_rooms.on("rt/cmd_vel").empty());
+
+  const Session no_map = run_session(dir, kDomainRefused, "go to the kitchen\n", rooms_copy(dir),
+                                     {"--set", "robot.map=" + (dir / "missing.yaml").string()});
+  EXPECT_NE(no_map.run.exit.code, 0);
+  EXPECT_TRUE(contains(no_map.run.err, "missing.yaml")) << no_map.run.err;
+  EXPECT_TRUE(no_map.on("rt/goal_pose").empty());
+}
+
+TEST(Scitos, ABadDirectiveInACommandFileNamesTheLine) {
+  TempDir dir;
+  const Session s =
+      run_session(dir, kDomainRefused, "go to the kitchen\n@wait 3\n", rooms_copy(dir));
+  EXPECT_NE(s.run.exit.code, 0);
+  EXPECT_TRUE(contains(s.run.err, "commands.txt:2: unknown directive '@wait 3'")) << s.run.err;
+}
+
+}  // namespace
+}  // namespace beckon::itest
