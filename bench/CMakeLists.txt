@@ -55,3 +55,12 @@ target_compile_options(turtlebot_bench PRIVATE ${BECKON_WARNINGS})
 target_compile_definitions(turtlebot_bench PRIVATE BECKON_BENCH_BECKON_EXE="$<TARGET_FILE:beckon>")
 set_target_properties(turtlebot_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_dependencies(turtlebot_bench beckon turtlebot)
+
+# The Scitos deployment: stop latency on rt/cmd_vel while driving and while navigating, next to
+# the same plain DDS baseline: `build/bench/scitos_bench`.
+add_executable(scitos_bench scitos_bench.cpp)
+target_link_libraries(scitos_bench PRIVATE beckon_msgs Threads::Threads)
+target_compile_options(scitos_bench PRIVATE ${BECKON_WARNINGS})
+target_compile_definitions(scitos_bench PRIVATE BECKON_BENCH_BECKON_EXE="$<TARGET_FILE:beckon>")
+set_target_properties(scitos_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_dependencies(scitos_bench beckon interpreter scitos navigation_sim)

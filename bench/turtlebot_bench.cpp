@@ -14,12 +14,6 @@
 // lease of L ms (what a deployment's `qos: {beckon/command: {liveliness_ms: L}}` gives fusion's
 // writer) and is SIGKILLed while the robot drives; the time from the kill to the first zero Twist
 // is recorded. Baseline: when a plain reader in this process sees the same writer's lease lapse.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -36,124 +30,17 @@
 #include <thread>
 #include <vector>
 
-#include "beckon/msgs.hpp"
-
-extern char** environ;
+#include "bench_support.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
+using namespace beckon::bench;
+
 #ifndef BECKON_BENCH_BECKON_EXE
 #define BECKON_BENCH_BECKON_EXE "beckon"
 #endif
-
-using Clock = std::chrono::steady_clock;
-
-// A DDS entity deleted with its owner.
-class Entity {
- public:
-  Entity() = default;
-  explicit Entity(dds_entity_t e) : e_(e) {}
-  ~Entity() {
-    if (e_ > 0) dds_delete(e_);
-  }
-  Entity(Entity&& o) noexcept : e_(std::exchange(o.e_, 0)) {}
-  Entity& operator=(Entity&& o) noexcept {
-    if (this != &o) {
-      if (e_ > 0) dds_delete(e_);
-      e_ = std::exchange(o.e_, 0);
-    }
-    return *this;
-  }
-  dds_entity_t get() const { return e_; }
-  bool ok() const { return e_ > 0; }
-
- private:
-  dds_entity_t e_ = 0;
-};
-
-dds_qos_t* reliable_qos(int depth = 10) {
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
-  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
-  return q;
-}
-
-// A child process: this program again, in another mode, or beckon. Killed and reaped at the end.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, const std::string& log) {
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    if (posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~Child() { kill(SIGKILL); }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  bool ok() const { return pid_ > 0; }
-  void kill(int sig) {
-    if (pid_ <= 0) return;
-    ::kill(pid_, sig);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
-  // SIGKILL without waiting: the caller times what follows.
-  void kill_now() const { ::kill(pid_, SIGKILL); }
-
- private:
-  pid_t pid_ = -1;
-};
-
-std::string self_exe() { return fs::read_symlink("/proc/self/exe").string(); }
-
-struct Stats {
-  double p50 = 0, p95 = 0, max = 0;
-  std::size_t n = 0;
-};
-Stats stats(std::vector<double> v) {
-  Stats s;
-  s.n = v.size();
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * v.size())) - 1)]; };
-  s.p50 = at(0.5);
-  s.p95 = at(0.95);
-  s.max = v.back();
-  return s;
-}
-
-// --- child modes --------------------------------------------------------------------------------
-
-// Plain Cyclone echo: every Twist on bench/tb/ping goes back on bench/tb/pong, woken by a waitset.
-int echo_main(int domain) {
-  Entity participant(dds_create_participant(domain, nullptr, nullptr));
-  Entity ping_topic(dds_create_topic(participant.get(), &geometry_msgs_msg_dds__Twist__desc, "bench/tb/ping", nullptr, nullptr));
-  Entity pong_topic(dds_create_topic(participant.get(), &geometry_msgs_msg_dds__Twist__desc, "bench/tb/pong", nullptr, nullptr));
-  dds_qos_t* q = reliable_qos();
-  Entity reader(dds_create_reader(participant.get(), ping_topic.get(), q, nullptr));
-  Entity writer(dds_create_writer(participant.get(), pong_topic.get(), q, nullptr));
-  dds_delete_qos(q);
-  Entity waitset(dds_create_waitset(participant.get()));
-  dds_set_status_mask(reader.get(), DDS_DATA_AVAILABLE_STATUS);
-  dds_waitset_attach(waitset.get(), reader.get(), 0);
-  while (true) {
-    dds_waitset_wait(waitset.get(), nullptr, 0, DDS_SECS(1));
-    geometry_msgs_msg_dds__Twist_ t{};
-    void* samples[1] = {&t};
-    dds_sample_info_t info;
-    while (dds_take(reader.get(), samples, &info, 1, 1) > 0)
-      if (info.valid_data) dds_write(writer.get(), &t);
-  }
-}
 
 // A command source with an AUTOMATIC lease: sends "forward" once matched, then waits to be killed.
 int source_main(int domain, int lease_ms) {
@@ -181,48 +68,6 @@ int source_main(int domain, int lease_ms) {
   while (true) std::this_thread::sleep_for(std::chrono::seconds(1));
 }
 
-// --- the measuring side -------------------------------------------------------------------------
-
-// Reads Twists with a waitset; the time of a sample is when the waitset woke for it.
-class TwistWatch {
- public:
-  TwistWatch(dds_entity_t participant, const char* topic_name) {
-    topic_ = Entity(dds_create_topic(participant, &geometry_msgs_msg_dds__Twist__desc, topic_name, nullptr, nullptr));
-    dds_qos_t* q = reliable_qos(1000);
-    reader_ = Entity(dds_create_reader(participant, topic_.get(), q, nullptr));
-    dds_delete_qos(q);
-    waitset_ = Entity(dds_create_waitset(participant));
-    dds_set_status_mask(reader_.get(), DDS_DATA_AVAILABLE_STATUS);
-    dds_waitset_attach(waitset_.get(), reader_.get(), 0);
-  }
-  bool ok() const { return reader_.ok(); }
-  // Waits for a Twist for which pred holds; its arrival time, or nothing after timeout_s.
-  std::optional<Clock::time_point> wait(const std::function<bool(const geometry_msgs_msg_dds__Twist_&)>& pred,
-                                        double timeout_s) {
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
-    while (true) {
-      geometry_msgs_msg_dds__Twist_ t{};
-      void* samples[1] = {&t};
-      dds_sample_info_t info;
-      const auto now = Clock::now();
-      bool found = false;
-      while (dds_take(reader_.get(), samples, &info, 1, 1) > 0)
-        if (info.valid_data && pred(t)) found = true;  // keep taking: leave nothing stale behind
-      if (found) return now;
-      if (now >= deadline) return std::nullopt;
-      dds_waitset_wait(waitset_.get(), nullptr, 0, std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count());
-    }
-  }
-  void drain() {
-    wait([](const auto&) { return false; }, 0);
-  }
-
- private:
-  Entity topic_, reader_, waitset_;
-};
-
-bool moving(const geometry_msgs_msg_dds__Twist_& t) { return t.linear_.x_ != 0 || t.angular_.z_ != 0; }
-bool zero(const geometry_msgs_msg_dds__Twist_& t) { return !moving(t); }
 
 // The lease lapse of a command writer as a plain reader sees it (a DDS listener thread).
 std::atomic<std::int64_t> g_lapsed_ns{0};
@@ -257,23 +102,10 @@ int bench_main(int trials, int kills, int lease_ms, int domain, const std::strin
   dds_delete_qos(lq);
   dds_delete_listener(listener);
   TwistWatch twists(participant.get(), "rt/cmd_vel");
-  TwistWatch pongs(participant.get(), "bench/tb/pong");
-  Entity ping_topic(dds_create_topic(participant.get(), &geometry_msgs_msg_dds__Twist__desc, "bench/tb/ping", nullptr, nullptr));
-  dds_qos_t* pq = reliable_qos();
-  Entity pings(dds_create_writer(participant.get(), ping_topic.get(), pq, nullptr));
-  dds_delete_qos(pq);
+  EchoBaseline echo_baseline(participant.get());
 
   // Up and matched: the backend reads commands and writes velocity, the echo answers.
-  const auto matched = [](dds_entity_t writer, std::uint32_t n) {
-    for (int i = 0; i < 3000; ++i) {
-      dds_publication_matched_status_t st{};
-      dds_get_publication_matched_status(writer, &st);
-      if (st.current_count >= n) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return false;
-  };
-  if (!matched(commands.get(), 2) || !matched(pings.get(), 1)) {
+  if (!matched(commands.get(), 2) || !matched(echo_baseline.writer(), 1)) {
     std::fprintf(stderr, "turtlebot_bench: the backend or the echo did not come up (logs in %s)\n", dir.c_str());
     return 1;
   }
@@ -316,13 +148,7 @@ int bench_main(int trials, int kills, int lease_ms, int domain, const std::strin
     std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the repeated zeros go out
     twists.drain();
     // Baseline, interleaved so both see the same machine load.
-    geometry_msgs_msg_dds__Twist_ ping{};
-    ping.linear_.x_ = i + 1;
-    pongs.drain();
-    const auto e0 = Clock::now();
-    dds_write(pings.get(), &ping);
-    const auto e1 = pongs.wait([&](const auto& t) { return t.linear_.x_ == ping.linear_.x_; }, 2.0);
-    if (e1) echo_ms.push_back(std::chrono::duration<double, std::milli>(*e1 - e0).count());
+    if (const auto ms = echo_baseline.round_trip_ms(i + 1)) echo_ms.push_back(*ms);
   }
   const Stats s = stats(stop_ms), e = stats(echo_ms);
   std::printf("turtlebot_bench: backend.turtlebot (model burger, 20 Hz) in its own beckon process, domain %d\n\n", domain);
