@@ -672,12 +672,28 @@ void Runtime::heartbeat() {
   }
 }
 
+// A deployment winds down `linger` s after its last sensor's input ended (sensors that never end,
+// a microphone, keep it running), or after any other instance ended it (an "exit" command).
 void Runtime::input_finished(const std::string& who) {
   std::lock_guard lock(finish_mutex_);
+  std::size_t sensors = 0;
+  bool from_sensor = false;
+  for (const auto& inst : instances_)
+    if (inst->kind() == BECKON_KIND_SENSOR) {
+      ++sensors;
+      from_sensor = from_sensor || inst->name() == who;
+    }
+  if (from_sensor) finished_sensors_.insert(who);
+  std::ostringstream msg;
+  if (from_sensor && finished_sensors_.size() < sensors) {
+    const std::size_t left = sensors - finished_sensors_.size();
+    msg << "input finished; waiting for " << left << " other input" << (left == 1 ? "" : "s");
+    log(who, BECKON_LOG_INFO, msg.str());
+    return;
+  }
   const std::int64_t at = clock_.monotonic_ns() + static_cast<std::int64_t>(deployment_.linger_s * 1e9);
   if (!finish_at_ns_ || at < *finish_at_ns_) finish_at_ns_ = at;
-  std::ostringstream msg;
-  msg << "input finished; stopping in " << deployment_.linger_s << " s";
+  msg << (from_sensor ? "input finished" : "finished") << "; stopping in " << deployment_.linger_s << " s";
   log(who, BECKON_LOG_INFO, msg.str());
 }
 

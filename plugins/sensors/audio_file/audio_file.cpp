@@ -154,7 +154,7 @@ class AudioFile : public beckon::Plugin {
   // memory holds one file at a time however long the list is.
   void check_tracks() {
     if (tracks_.empty()) {
-      log_warn("no input and no files: nothing to play (the deployment's end is left to its other inputs)");
+      log_warn("no input and no files: nothing to play");
       return;
     }
     std::vector<Track> good;
@@ -196,9 +196,7 @@ class AudioFile : public beckon::Plugin {
 
   void play() {
     if (!current_ && !open_next()) {
-      // An empty playlist was never an input: it does not end a deployment fed by others.
-      if (tracks_.empty()) return;
-      log_info("played ", tracks_.size(), " file(s)");
+      if (!tracks_.empty()) log_info("played ", tracks_.size(), " file(s)");
       input_finished();
       return;
     }

@@ -129,8 +129,9 @@ typedef struct beckon_host_api {
   void (*post)(void* ctx, beckon_callback cb, void* user);
   /* Count a sample dropped at the receiving side (non-finite number, ...) and say why. */
   void (*reject_sample)(void* ctx, const char* port, const char* why);
-  /* This instance's input is exhausted (a file source reached its end): the host may shut the
-   * deployment down once its linger time has passed. */
+  /* This instance's input is exhausted (a file source reached its end). The host shuts the
+   * deployment down `linger` s after every sensor has said so, or after any other kind of
+   * instance has (an "exit" command). */
   void (*input_finished)(void* ctx);
 } beckon_host_api;
 

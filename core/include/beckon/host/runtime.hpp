@@ -15,6 +15,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -243,6 +244,7 @@ class Runtime {
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> stopped_{false};
   std::optional<std::int64_t> finish_at_ns_;  // monotonic time to wind down
+  std::set<std::string> finished_sensors_;    // sensor instances whose input has ended
   std::mutex finish_mutex_;
   std::mutex log_mutex_;
   std::map<std::string, std::uint64_t> heartbeats_;
