@@ -32,6 +32,9 @@ instances:
     params:
       grammar: grammars/scitos.gram
       pronunciations: ["scitos S AY T OW S", "leds EH L IY D Z"]   # not in CMUdict
+    # The simulated robot speaks into WAV files that no microphone hears, so the ears need not be
+    # muted while it speaks (under the replay clock, synthesis time would mute them at random).
+    remap: {speaking: sim/unheard_speaking}
   - name: grammar
     plugin: intent.grammar
     params: {grammar: grammars/scitos.gram}

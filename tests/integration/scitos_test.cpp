@@ -18,6 +18,8 @@ constexpr int kDomainSession = 232;  // see support/beckon_env.hpp for the other
 constexpr int kDomainBadInput = 180;
 constexpr int kDomainBumper = 181;
 constexpr int kDomainRefused = 182;
+constexpr int kDomainBackend = 183;
+constexpr int kDomainSpoken = 184;
 
 const fs::path kConfig = kSourceDir / "configs" / "scitos-sim.yaml";
 const fs::path kRooms = kSourceDir / "configs" / "maps" / "scitos-lab-rooms.yaml";
@@ -98,7 +100,7 @@ TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
   const fs::path rooms = rooms_copy(dir);
   const Session s = run_session(dir, kDomainSession,
                                 read_file(kSourceDir / "configs" / "scitos-commands.txt"), rooms);
-  ASSERT_EQ(s.run.exit.code, 0) << s.run.err;
+  ASSERT_EQ(s.run.exit.code, 0) << s.run.out << s.run.err;
 
   // The replies, in order (output.espeak speaks each one; backend.scitos says the reset).
   const std::vector<std::string> expected = {"Going to the kitchen",
@@ -118,7 +120,7 @@ TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
     if (next < expected.size() && r == expected[next]) ++next;
   EXPECT_EQ(next, expected.size()) << "missing from the replies, in order: '"
                                    << expected[std::min(next, expected.size() - 1)] << "'\n"
-                                   << s.run.err;
+                                   << s.run.out << s.run.err;
   ASSERT_FALSE(replies.empty());
   EXPECT_EQ(replies.back().rfind("I can drive forward", 0), 0u)
       << "help comes last: " << replies.back();
@@ -127,7 +129,7 @@ TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
   // stop's cancel (where the robot stands), the office again on resume. The refused museum is not
   // sent.
   const auto goals = s.on("rt/goal_pose");
-  ASSERT_EQ(goals.size(), 5u) << s.run.err;
+  ASSERT_EQ(goals.size(), 5u) << s.run.out << s.run.err;
   for (const Logged* g : goals) EXPECT_EQ(string_at(g->data.at("header"), "frame_id"), "map");
   EXPECT_NEAR(*number_at(goals[0]->data, "pose.position.x"), 9.5, 1e-9);
   EXPECT_NEAR(*number_at(goals[0]->data, "pose.position.y"), 1.5, 1e-9);
@@ -186,7 +188,7 @@ TEST(Scitos, BadCommandsAreRefusedAloudAndNothingMoves) {
                   "move to the right\nturn four hundred degrees\ngo to the moon please\n"
                   "close the door\n",
                   rooms_copy(dir));
-  ASSERT_EQ(s.run.exit.code, 0) << s.run.err;
+  ASSERT_EQ(s.run.exit.code, 0) << s.run.out << s.run.err;
   const std::vector<std::string> replies = s.replies();
   const std::vector<std::string> expected = {"I do not know the library",
                                              "I will not move 500 meters; I move at most 20 meters",
@@ -195,7 +197,7 @@ TEST(Scitos, BadCommandsAreRefusedAloudAndNothingMoves) {
   for (const std::string& e : expected)
     EXPECT_NE(std::find(replies.begin(), replies.end(), e), replies.end())
         << "no reply '" << e << "'\n"
-        << s.run.err;
+        << s.run.out << s.run.err;
   // "go to the moon please" and "close the door" are not in scitos.gram: intent.grammar asks again.
   EXPECT_GE(std::count(replies.begin(), replies.end(), "Again, please."), 2);
   EXPECT_TRUE(s.on("rt/goal_pose").empty());
@@ -215,9 +217,9 @@ TEST(Scitos, TheBumperLatchesTheStopUntilAReset) {
       dir, kDomainBumper,
       "drive forward\n@pause 30\ngo to the lab\nreset\ndrive backward\n@pause 2\nstop\n",
       rooms_copy(dir));
-  ASSERT_EQ(s.run.exit.code, 0) << s.run.err;
+  ASSERT_EQ(s.run.exit.code, 0) << s.run.out << s.run.err;
   const double bumped = s.said_at("My bumper was hit. I stopped. Say reset when the way is clear");
-  ASSERT_GT(bumped, 0) << s.run.err;
+  ASSERT_GT(bumped, 0) << s.run.out << s.run.err;
   const auto stops = s.on("rt/motor_stop");
   ASSERT_GE(stops.size(), 3u);
   EXPECT_TRUE(stops[1]->data.at("data").as_bool());
@@ -243,15 +245,119 @@ TEST(Scitos, CorruptRoomsFileAndMissingMapAreRefused) {
   const fs::path rooms = dir.write("rooms.yaml", corrupt);
   const Session bad_rooms = run_session(dir, kDomainRefused, "go to the kitchen\n", rooms);
   EXPECT_NE(bad_rooms.run.exit.code, 0);
-  EXPECT_TRUE(contains(bad_rooms.run.err, rooms.string() + ":3")) << bad_rooms.run.err;
+  EXPECT_TRUE(contains(bad_rooms.run.err, rooms.string() + ":3")) << bad_rooms.run.out << bad_rooms.run.err;
   EXPECT_EQ(read_file(rooms), corrupt);
   EXPECT_TRUE(bad_rooms.on("rt/cmd_vel").empty());
 
   const Session no_map = run_session(dir, kDomainRefused, "go to the kitchen\n", rooms_copy(dir),
                                      {"--set", "robot.map=" + (dir / "missing.yaml").string()});
   EXPECT_NE(no_map.run.exit.code, 0);
-  EXPECT_TRUE(contains(no_map.run.err, "missing.yaml")) << no_map.run.err;
+  EXPECT_TRUE(contains(no_map.run.err, "missing.yaml")) << no_map.run.out << no_map.run.err;
   EXPECT_TRUE(no_map.on("rt/goal_pose").empty());
+}
+
+// backend.scitos on its own, fed a recording (replay.file) of what an interpreter could send —
+// including what fusion.interpreter would never send — against the navigation simulator.
+TEST(Scitos, TheBackendDropsMotionWhileStoppedAndKeepsEveryCommandWithinLimits) {
+  TempDir dir;
+  const auto at = [](double t_s, const std::string& topic, const std::string& type, const std::string& data) {
+    return "{\"t\":" + std::to_string(static_cast<long long>(t_s * 1e9)) + ",\"topic\":\"" + topic + "\",\"type\":\"" +
+           type + "\",\"data\":" + data + "}\n";
+  };
+  const std::string vel = "beckon::msg::VelocityCommand", cmd = "beckon::msg::Intent",
+                    goal = "geometry_msgs::msg::dds_::PoseStamped_", joints = "sensor_msgs::msg::dds_::JointState_";
+  const std::string map_goal = R"({"header":{"frame_id":"map"},"pose":{"position":{"x":3},"orientation":{"w":1}}})";
+  dir.write("commands.jsonl",
+            at(0.5, "beckon/velocity", vel, R"({"linear":0.5})") +                 // drive on
+            at(1.5, "beckon/command", cmd, R"({"action":"stop"})") +               // latched
+            at(2.0, "beckon/velocity", vel, R"({"linear":0.5})") +                 // dropped
+            at(2.5, "beckon/goal", goal, map_goal) +                               // dropped
+            at(3.5, "beckon/command", cmd, R"({"action":"reset"})") +              // released
+            at(4.0, "beckon/velocity", vel, R"({"linear":5.0,"angular":1.0,"duration":1.0})") +  // limited, 1 s
+            at(6.0, "beckon/goal", goal, R"({"header":{"frame_id":"odom"},"pose":{"orientation":{"w":1}}})") +
+            at(6.1, "beckon/goal", goal, R"({"header":{"frame_id":"map"},"pose":{"position":{"x":1}}})") +
+            at(6.2, "beckon/velocity", vel, R"({"linear":0.2,"duration":-1})") +
+            at(6.3, "beckon/command", cmd, R"({"action":"jump"})") +
+            at(6.6, "beckon/head", joints, R"({"name":["HeadTilt","Leds"],"position":[90,1]})") +
+            at(6.7, "beckon/head", joints, R"({"name":["Arm"],"position":[1]})") +
+            at(7.0, "beckon/goal", goal, map_goal));
+  const fs::path config = dir.write("backend.yaml", "beckon: 1\nname: scitos-backend\ndomain: " +
+                                                        std::to_string(kDomainBackend) +
+                                                        "\nclock: replay\nlinger: 3\ninstances:\n"
+                                                        "  - {name: commands, plugin: replay.file, params: {file: commands.jsonl}}\n"
+                                                        "  - {name: base, plugin: backend.scitos}\n"
+                                                        "  - {name: robot, plugin: backend.navigation_sim}\n");
+  const fs::path bus_log = dir / "bus.jsonl";
+  const RunResult r = beckon({"run", config.string(), "--bus-log", bus_log.string()}, dir, 120);
+  ASSERT_EQ(r.exit.code, 0) << r.out << r.err;
+  Session s{r, {}};
+  for (const Json& j : json_lines(read_file(bus_log)))
+    s.log.push_back({static_cast<double>(j.at("t").as_int()) * 1e-9, j.at("topic").as_string(), j.at("data")});
+  const auto drives = s.on("beckon/velocity");
+  ASSERT_FALSE(drives.empty()) << r.out << r.err;
+  const double t0 = drives.front()->t - 0.5;  // the recording's time 0 on the host clock
+
+  double max_linear = 0, max_angular = 0;
+  for (const Logged* t : s.on("rt/cmd_vel")) {
+    const double rel = t->t - t0, v = *number_at(t->data, "linear.x"), w = *number_at(t->data, "angular.z");
+    if (rel > 1.5 && rel < 3.5) {
+      EXPECT_TRUE(zero_twist(t->data)) << "moving while stopped at t=" << rel;
+    }
+    if (rel > 5.1) {
+      EXPECT_TRUE(zero_twist(t->data)) << "still driving after the 1 s duration at t=" << rel;
+    }
+    max_linear = std::max(max_linear, std::fabs(v));
+    max_angular = std::max(max_angular, std::fabs(w));
+  }
+  EXPECT_NEAR(max_linear, 1.4, 1e-9) << "5 m/s limited to the Scitos' 1.4";
+  EXPECT_NEAR(max_angular, 0.28, 1e-9) << "the arc's curvature kept: 1 rad/s x 1.4/5";
+  // Goals: the last good one (7 s), and its cancel at shutdown (the route was still running);
+  // none while stopped, none of the bad ones. (The stop at 1.5 s had no route to cancel.)
+  const auto goals = s.on("rt/goal_pose");
+  ASSERT_EQ(goals.size(), 2u) << r.out << r.err;
+  EXPECT_NEAR(goals[0]->t - t0, 7.0, 0.01);
+  EXPECT_NEAR(*number_at(goals[0]->data, "pose.position.x"), 3.0, 1e-9);
+  EXPECT_GT(goals[1]->t - t0, 9.9) << "cancelled when the deployment winds down";
+  const auto poses = s.poses();
+  ASSERT_FALSE(poses.empty());
+  EXPECT_NEAR(*number_at(goals[1]->data, "pose.position.x"), poses.back().x, 0.1) << "where the robot stood";
+  const auto head = s.on("rt/head/commanded_state");
+  ASSERT_EQ(head.size(), 1u);
+  EXPECT_EQ(head[0]->data.at("position").as_array().at(0).as_double(), 20.0) << "HeadTilt clamped to +20 deg";
+  const auto lights = s.on("rt/head/lights");
+  ASSERT_EQ(lights.size(), 1u);
+  EXPECT_EQ(lights[0]->data.at("name").as_array().at(0).as_string(), "Leds");
+  // The refusals are counted in the backend's health: velocity and goal while stopped, the goal
+  // in frame odom, the zero quaternion, the negative duration, the unknown action and joint.
+  std::int64_t rejected = 0;
+  for (const Logged* h : s.on("beckon/health"))
+    if (string_at(h->data, "instance") == "base") rejected = std::max<std::int64_t>(rejected, h->data.at("rejected").as_int());
+  EXPECT_EQ(rejected, 7) << r.out << r.err;
+}
+
+// The README's second demo (tools/demo-scitos.sh) as a test: espeak-ng says "go to the kitchen"
+// and, mid-route to the office, "stop"; pocketsphinx must hear both with scitos.gram.
+TEST(Scitos, TheSpokenAndTypedDemoSessionRuns) {
+  TempDir dir;
+  fs::create_directories(dir / "speech");
+  for (const auto& [file, words] : {std::pair{"1-kitchen.wav", "go to the kitchen"}, std::pair{"2-stop.wav", "stop"}}) {
+    const RunResult said = run({"espeak-ng", "-w", (dir / "speech" / file).string(), words}, dir.path(), 30);
+    ASSERT_EQ(said.exit.code, 0) << "espeak-ng: " << said.err;
+  }
+  SpawnOptions env;
+  env.env = {"ROS_DOMAIN_ID=" + std::to_string(kDomainSpoken), "SCITOS_SPEECH=" + (dir / "speech").string(),
+             "SCITOS_COMMANDS=" + (kSourceDir / "configs" / "scitos-demo-commands.txt").string(),
+             "SCITOS_ROOMS=" + rooms_copy(dir).string()};
+  const RunResult r = beckon({"run", kConfig.string(), "--clock", "replay", "--set", "microphone.gap=32", "--set",
+                              "keyboard.start_delay=22", "--set", "voice.wav_dir=" + (dir / "voice").string()},
+                             dir, 240, env);
+  ASSERT_EQ(r.exit.code, 0) << r.out << r.err;
+  for (const char* line : {"ears: heard 'go to the kitchen'", "interpreter: 'go to the kitchen' -> Going to the kitchen",
+                           "ears: heard 'stop'", "base: motor stop on (spoken stop)",
+                           "interpreter: 'resume' -> Resuming. Going to the office",
+                           "interpreter: 'where are you' -> I am in the office",
+                           "interpreter: 'which places are near you' -> Near me are the seminar room"})
+    EXPECT_TRUE(contains(r.out, line)) << "no '" << line << "' in\n" << r.out << r.out << r.err;
 }
 
 TEST(Scitos, ABadDirectiveInACommandFileNamesTheLine) {
@@ -259,7 +365,7 @@ TEST(Scitos, ABadDirectiveInACommandFileNamesTheLine) {
   const Session s =
       run_session(dir, kDomainRefused, "go to the kitchen\n@wait 3\n", rooms_copy(dir));
   EXPECT_NE(s.run.exit.code, 0);
-  EXPECT_TRUE(contains(s.run.err, "commands.txt:2: unknown directive '@wait 3'")) << s.run.err;
+  EXPECT_TRUE(contains(s.run.err, "commands.txt:2: unknown directive '@wait 3'")) << s.run.out << s.run.err;
 }
 
 }  // namespace
