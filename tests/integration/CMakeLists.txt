@@ -58,6 +58,8 @@ function(beckon_integration_test name timeout)
   set_tests_properties(integration.${name} PROPERTIES
     ENVIRONMENT "${BECKON_TEST_ENV};BECKON_ITEST_BUNDLED_LIBS=${bundled_path}"
     LABELS "integration;${ARGN}"
+    # A misspelt name matches no test, and gtest would call that a pass.
+    FAIL_REGULAR_EXPRESSION "0 tests from 0 test suites ran"
     TIMEOUT ${timeout})
 endfunction()
 
