@@ -4,7 +4,8 @@
 # drives on to the office, "stop"; pocketsphinx hears them with scitos.gram. The rest is typed
 # (configs/scitos-demo-commands.txt): where are you, a goal refused while the stop is on, reset,
 # resume, learning a new room, places near, help. Runs under the replay clock (a few seconds);
-# prints what was heard and typed, the robot's replies and its route. Files in build/demo/scitos.
+# prints what was heard and typed, the robot's replies and its route, and draws the route over
+# the floor plan in build/demo/scitos/route.png (with the other files of the run).
 # Builds first when there is no build yet (as root on Debian 12, like tools/demo.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,6 +27,8 @@ SCITOS_COMMANDS="$PWD/configs/scitos-demo-commands.txt" ROS_DOMAIN_ID=${ROS_DOMA
 # The session as it happened: heard and typed commands, replies, the stop, the route.
 grep -E "keyboard: >|ears: heard|interpreter: '|base: (motor stop|stop released|goal x|navigation cancelled)|robot: (path to|goal reached|path cancelled)" \
   "$out/run.log" | sed -E 's/^\[ *([0-9.]+)\] [A-Z]+ +/\1 s  /'
+build/bin/beckon plot route "$out/bus.jsonl" -o "$out/route.png" --map configs/maps/scitos-lab.yaml \
+  --title "Scitos G5 session on configs/maps/scitos-lab.yaml (tools/demo-scitos.sh)"
 echo "rooms now known ($out/rooms.yaml):"
 sed -n '/^rooms:/,$p' "$out/rooms.yaml"
 echo "replies spoken to $out/voice/*.wav; the whole bus in $out/bus.jsonl"

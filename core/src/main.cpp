@@ -76,6 +76,10 @@ Gestures
                          make a template database for gesture.dtw (beckon gesture --help)
   gesture info DB        what a template database holds
 
+Plots
+  plot route BUS_LOG -o OUT.png [--map MAP.yaml]
+                         the route a robot drove in a run, a marker per sentence, over its map
+
 Plugins are found in $BECKON_PLUGIN_PATH (colon-separated), <prefix>/lib/beckon/plugins next to
 this executable, and the install prefix. Exit codes: 0 ok, 1 runtime failure, 2 bad input.
 )";
@@ -403,6 +407,7 @@ int main(int argc, char** argv) {
   if (command == "eval") return exec_evaluator(argc, argv);
   if (command == "gesture") return exec_tool("beckon-gesture", argc, argv, 2);
   if (command == "scenario") return exec_tool("beckon-scenario", argc, argv, 2);
+  if (command == "plot") return exec_tool("beckon-plot", argc, argv, 2);
   const Args args = parse_args(argc, argv, 2,
                                {"--set", "--duration", "--bus-log", "--log-level", "--type", "--count",
                                 "--timeout", "--rate", "--domain", "--wait", "--clock", "--limit", "--config", "--output"});

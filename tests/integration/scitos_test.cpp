@@ -171,6 +171,16 @@ TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
   EXPECT_TRUE(contains(saved, "kitchen: [10.4")) << saved;
   EXPECT_TRUE(contains(saved, "office: [2, 6.7")) << saved;
 
+  // The route over the floor plan, as `beckon plot route` draws it.
+  const fs::path png = dir / "route.png";
+  const RunResult plot = beckon({"plot", "route", (dir / "bus.jsonl").string(), "-o", png.string(), "--map",
+                                 (kSourceDir / "configs" / "maps" / "scitos-lab.yaml").string()},
+                                dir, 60);
+  EXPECT_EQ(plot.exit.code, 0) << plot.out << plot.err;
+  EXPECT_EQ(read_file(png).substr(0, 4), "\x89PNG");
+  EXPECT_TRUE(contains(plot.out, "sentences)")) << plot.out;
+  EXPECT_EQ(beckon({"plot", "route", (dir / "missing.jsonl").string(), "-o", png.string()}, dir, 30).exit.code, 2);
+
   // "turn your head to the left": the RoboHead's pan joint on scitos_drivers' topic.
   const auto head = s.on("rt/head/commanded_state");
   ASSERT_EQ(head.size(), 1u);

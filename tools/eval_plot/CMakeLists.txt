@@ -13,3 +13,10 @@ target_include_directories(beckon_eval_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(beckon_eval_plot SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(beckon_eval_plot PRIVATE ${OPENCV_PLOT_LIBRARIES})
 target_compile_options(beckon_eval_plot PRIVATE ${BECKON_WARNINGS})
+
+# `beckon plot route`: a run's route from its bus log, over the deployment's occupancy map
+# (backend.navigation_sim's map reader).
+add_executable(beckon-plot plot_tool.cpp)
+target_link_libraries(beckon-plot PRIVATE beckon_eval_plot navigation_core beckon_sdk)
+target_compile_options(beckon-plot PRIVATE ${BECKON_WARNINGS})
+install(TARGETS beckon-plot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -115,7 +115,8 @@ void heading_arrow(cv::Mat& image, cv::Point from, double yaw, const cv::Scalar&
 }  // namespace
 
 void write_path_png(const std::string& file, const std::string& title,
-                    const std::vector<PathPose>& path, const std::vector<PathMarker>& markers) {
+                    const std::vector<PathPose>& path, const std::vector<PathMarker>& markers,
+                    const PathMap* map) {
   if (path.empty())
     throw std::runtime_error("cannot write the plot " + file + ": the path is empty");
   std::vector<PathPose> poses;
@@ -132,6 +133,10 @@ void write_path_png(const std::string& file, const std::string& title,
   for (const PathPose& p : poses) extend(p);
   for (const PathMarker& m : markers)
     if (usable(m.pose)) extend(m.pose);
+  if (map && map->width > 0 && map->height > 0) {
+    extend({map->origin_x, map->origin_y, 0});
+    extend({map->origin_x + map->width * map->resolution, map->origin_y + map->height * map->resolution, 0});
+  }
   const double span = std::max({x1 - x0, y1 - y0, 2.0});
   const double scale = (side - 2 * pad) / span;  // pixels per metre
   const double cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, half = side / 2.0 / scale;
@@ -150,6 +155,18 @@ void write_path_png(const std::string& file, const std::string& title,
   double title_scale = 0.55;
   while (title_scale > 0.35 && text_width(heading, title_scale) > width - 20) title_scale -= 0.05;
   cv::putText(image, heading, {10, 26}, font, title_scale, black, 1, cv::LINE_AA);
+
+  // The map under everything else: one rectangle per cell that is not free.
+  if (map && map->cells.size() == std::size_t(map->width) * std::size_t(map->height)) {
+    for (int r = 0; r < map->height; ++r)
+      for (int c = 0; c < map->width; ++c) {
+        const std::uint8_t cell = map->cells[std::size_t(r) * std::size_t(map->width) + std::size_t(c)];
+        if (cell == 0) continue;
+        const double x = map->origin_x + c * map->resolution, y = map->origin_y + r * map->resolution;
+        cv::rectangle(plot, cv::Rect(to_px(x, y + map->resolution), to_px(x + map->resolution, y)),
+                      cell == 1 ? cv::Scalar(90, 90, 90) : cv::Scalar(235, 235, 235), cv::FILLED);
+      }
+  }
 
   // Metre grid with ticks in metres; the lines through the origin of odometry a little darker.
   const double step = grid_step(cx - half, cx + half, cy - half, cy + half);

@@ -36,6 +36,7 @@ class OccupancyGrid {
   int width() const { return width_; }
   int height() const { return height_; }
   double resolution() const { return resolution_; }
+  Point origin() const { return origin_; }  // the outer corner of cell (0, 0)
   Cell at(int col, int row) const { return cells_[std::size_t(row) * std::size_t(width_) + std::size_t(col)]; }
   bool inside(int col, int row) const { return col >= 0 && row >= 0 && col < width_ && row < height_; }
   // The cell holding a point, and a cell's centre.
