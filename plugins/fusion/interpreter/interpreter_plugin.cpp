@@ -206,7 +206,7 @@ class InterpreterPlugin : public beckon::Plugin {
     }
     log_info("'", beckon::printable(beckon::str(intent.text)), "' -> ",
              a.refused ? "refused: " : "",
-             a.reply.empty() ? action + " " + a.part + " " + a.state : a.reply);
+             a.reply.empty() ? a.part + " " + a.state : a.reply);
     if (a.kind != Kind::reset) say(a.reply);
   }
 
