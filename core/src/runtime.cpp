@@ -749,7 +749,9 @@ bool Runtime::run_replay_step(std::int64_t end_ns) {
     }
   }
   if (!next || *next > end_ns) {
-    if (next) clock_.advance_to(end_ns);
+    // Quiet until the end: time still reaches it (spin(5) is 5 s later even with no timer);
+    // a run without an end just stops, as nothing will ever happen again.
+    if (next || end_ns != std::numeric_limits<std::int64_t>::max()) clock_.advance_to(end_ns);
     return false;
   }
   clock_.advance_to(*next);

@@ -363,6 +363,14 @@ TEST_F(RuntimeTest, HeartbeatsUnderReplay) {
   })) << "heartbeat " << heartbeat;
 }
 
+TEST_F(RuntimeTest, ReplayTimeMovesOnWithoutAnyTimer) {
+  auto rt = make("  - name: " + uniq("idle") + "\n    plugin: test.good\n    params: {label: x}\n", "replay");
+  ASSERT_TRUE(rt->start());
+  const std::int64_t before = rt->clock().monotonic_ns();
+  rt->spin(5.0);
+  EXPECT_EQ(rt->clock().monotonic_ns() - before, 5'000'000'000);
+}
+
 TEST_F(RuntimeTest, HealthIsLatchedForLateObservers) {
   auto rt = make("  - name: " + uniq("latched") + "\n    plugin: test.good\n    params: {label: x}\n", "replay");
   ASSERT_TRUE(rt->start());
