@@ -19,8 +19,10 @@
 
 namespace beckon::itest {
 
-// DDS domains, one per test that touches the bus. 220..232: `beckon check` picks 100..219 (by
-// pid), the unit tests 150..155, the benchmarks 42, the demo 0.
+// DDS domains, one per test that touches the bus: 220..232 and 174..184 here (the Scitos tests,
+// tests/integration/scitos_test.cpp, use 180..184 and 232), the unit tests 150..173, the
+// benchmarks 42..45, the demo 0. `beckon check` and every replay-clock run are isolated (a
+// discovery tag of their own process), so only real-time runs truly need their own domain.
 namespace domain {
 constexpr int kBadRun = 220;
 constexpr int kPubErrors = 221;
