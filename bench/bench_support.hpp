@@ -131,12 +131,15 @@ inline int echo_main(int domain) {
   }
 }
 
-// Reads Twists with a waitset; the time of a sample is when the waitset woke for it.
-class TwistWatch {
+// Reads samples of T with a waitset; the time of a sample is when the waitset woke for it.
+// Reliable, or best effort to match sensor-class writers (odometry).
+template <class T>
+class Watch {
  public:
-  TwistWatch(dds_entity_t participant, const char* topic_name) {
-    topic_ = Entity(dds_create_topic(participant, &geometry_msgs_msg_dds__Twist__desc, topic_name, nullptr, nullptr));
+  Watch(dds_entity_t participant, const char* topic_name, bool reliable = true) {
+    topic_ = Entity(dds_create_topic(participant, beckon::MsgTraits<T>::descriptor(), topic_name, nullptr, nullptr));
     dds_qos_t* q = reliable_qos(1000);
+    if (!reliable) dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
     reader_ = Entity(dds_create_reader(participant, topic_.get(), q, nullptr));
     dds_delete_qos(q);
     waitset_ = Entity(dds_create_waitset(participant));
@@ -144,30 +147,34 @@ class TwistWatch {
     dds_waitset_attach(waitset_.get(), reader_.get(), 0);
   }
   bool ok() const { return reader_.ok(); }
-  // Waits for a Twist for which pred holds; its arrival time, or nothing after timeout_s.
-  std::optional<Clock::time_point> wait(const std::function<bool(const geometry_msgs_msg_dds__Twist_&)>& pred,
-                                        double timeout_s) {
+  // Waits for a sample for which pred holds; its arrival time, or nothing after timeout_s.
+  std::optional<Clock::time_point> wait(const std::function<bool(const T&)>& pred, double timeout_s) {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
     while (true) {
-      geometry_msgs_msg_dds__Twist_ t{};
-      void* samples[1] = {&t};
-      dds_sample_info_t info;
       const auto now = Clock::now();
       bool found = false;
-      while (dds_take(reader_.get(), samples, &info, 1, 1) > 0)
-        if (info.valid_data && pred(t)) found = true;  // keep taking: leave nothing stale behind
+      constexpr int kBatch = 16;
+      void* samples[kBatch] = {};
+      dds_sample_info_t infos[kBatch];
+      dds_return_t n = 0;
+      while ((n = dds_take(reader_.get(), samples, infos, kBatch, kBatch)) > 0) {  // loaned
+        for (dds_return_t i = 0; i < n; ++i)
+          if (infos[i].valid_data && pred(*static_cast<const T*>(samples[i]))) found = true;  // keep taking
+        dds_return_loan(reader_.get(), samples, n);
+      }
       if (found) return now;
       if (now >= deadline) return std::nullopt;
       dds_waitset_wait(waitset_.get(), nullptr, 0, std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count());
     }
   }
   void drain() {
-    wait([](const auto&) { return false; }, 0);
+    wait([](const T&) { return false; }, 0);
   }
 
  private:
   Entity topic_, reader_, waitset_;
 };
+using TwistWatch = Watch<geometry_msgs_msg_dds__Twist_>;
 
 inline bool moving(const geometry_msgs_msg_dds__Twist_& t) { return t.linear_.x_ != 0 || t.angular_.z_ != 0; }
 inline bool zero(const geometry_msgs_msg_dds__Twist_& t) { return !moving(t); }

@@ -6,7 +6,8 @@
 # Replies are spoken by output.espeak (WAV files).
 #   bash tools/demo-scitos.sh                       # a spoken-and-typed session (README)
 #   SCITOS_COMMANDS=my-session.txt SCITOS_ROOMS=/tmp/rooms.yaml beckon run configs/scitos-sim.yaml
-# "this is the X" rewrites the rooms file: point SCITOS_ROOMS at a copy you own.
+# The rooms file (SCITOS_ROOMS) starts as the floor's rooms (maps/scitos-lab-rooms.yaml) and keeps
+# what "this is the X" teaches from one run to the next.
 beckon: 1
 name: scitos-sim
 domain: ${ROS_DOMAIN_ID:-0}
@@ -41,7 +42,8 @@ instances:
   - name: interpreter
     plugin: fusion.interpreter
     params:
-      rooms: ${SCITOS_ROOMS:-maps/scitos-lab-rooms.yaml}
+      rooms: ${SCITOS_ROOMS:-/tmp/beckon-scitos-sim-rooms.yaml}   # learnt rooms are saved here
+      initial_rooms: maps/scitos-lab-rooms.yaml                   # the floor's rooms, for a new file
   - name: base
     plugin: backend.scitos
   - name: robot

@@ -3,10 +3,12 @@
 # robot's own ROS 2 topics on the DDS domain (ROS_DOMAIN_ID), no ROS installed on this machine:
 # rt/cmd_vel (Twist), rt/goal_pose (nav2), rt/head/commanded_state (scitos_drivers' head),
 # rt/bumper in, rt/motor_stop out (latched). Replies on the sound device.
-#   ROS_DOMAIN_ID=30 MIC=hw:1,0 SCITOS_ROOMS=/var/lib/beckon/rooms.yaml beckon run configs/scitos.yaml
-# The interpreter needs the pose in the map frame: ODOM names a localised odometry topic (for
-# example a relay of amcl's pose as nav_msgs/Odometry); the default is the robot's rt/odom,
-# right only while the map and odometry frames agree. "this is the X" rewrites SCITOS_ROOMS.
+#   ROS_DOMAIN_ID=30 MIC=hw:1,0 SCITOS_ROOMS=/var/lib/beckon/rooms.yaml POSE=rt/map_pose \
+#     beckon run configs/scitos.yaml
+# SCITOS_ROOMS (required) is this robot's rooms file; "this is the X" rewrites it. The interpreter
+# and the backend need the pose in the map frame (nav_msgs/Odometry with frame_id map): POSE names
+# a localised one, e.g. a relay of amcl's pose. The robot's own rt/odom is in frame odom, which
+# both ignore (with a warning): driving works, rooms and goals do not.
 beckon: 1
 name: scitos
 domain: ${ROS_DOMAIN_ID:-0}
@@ -33,10 +35,11 @@ instances:
   - name: interpreter
     plugin: fusion.interpreter
     params:
-      rooms: ${SCITOS_ROOMS:-maps/scitos-lab-rooms.yaml}
-    remap: {odom: "${ODOM:-rt/odom}"}
+      rooms: ${SCITOS_ROOMS}
+    remap: {odom: "${POSE:-rt/odom}"}
   - name: base
     plugin: backend.scitos
+    remap: {odom: "${POSE:-rt/odom}"}
   - name: voice
     plugin: output.espeak
     params: {output: device}

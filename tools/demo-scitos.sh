@@ -18,7 +18,7 @@ out=build/demo/scitos
 rm -rf "$out" && mkdir -p "$out/speech"
 espeak-ng -w "$out/speech/1-kitchen.wav" "go to the kitchen"
 espeak-ng -w "$out/speech/2-stop.wav" "stop"
-cp configs/maps/scitos-lab-rooms.yaml "$out/rooms.yaml"   # "this is the ..." rewrites it
+# A new rooms file: it starts as the floor's rooms and learns what "this is the ..." teaches.
 SCITOS_SPEECH="$PWD/$out/speech" SCITOS_ROOMS="$PWD/$out/rooms.yaml" \
 SCITOS_COMMANDS="$PWD/configs/scitos-demo-commands.txt" ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0} \
   build/bin/beckon run configs/scitos-sim.yaml --clock replay --bus-log "$out/bus.jsonl" \

@@ -299,6 +299,9 @@ void Instance::fail(const std::string& message) {
                  readers_.end());
   state_ = s;
   runtime_.report_health(*this);
+  // A sensor that failed produces nothing more: its input has ended, so it does not keep the
+  // deployment running for ever.
+  if (kind() == BECKON_KIND_SENSOR) runtime_.input_finished(config_.name);
 }
 
 void Instance::run_on_executor(const std::function<void()>& fn) {

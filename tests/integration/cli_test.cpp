@@ -1,4 +1,6 @@
 // The beckon CLI without a bus: validate, run of a bad config, plugins, inspect, pub's input checks.
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -117,11 +119,21 @@ TEST(Validate, GoodConfigsExitZero) {
   EXPECT_EQ(demo.err, "") << demo.description;
 
   // The shipped deployments validate as written (validation opens no device and no file).
-  for (const char* config : {"gestures.yaml", "turtlebot-sim.yaml", "turtlebot.yaml", "speech-live.yaml"}) {
+  for (const char* config : {"gestures.yaml", "turtlebot-sim.yaml", "turtlebot.yaml", "speech-live.yaml",
+                             "scitos-sim.yaml"}) {
     const RunResult r2 = beckon({"validate", (kSourceDir / "configs" / config).string()}, dir);
     EXPECT_EQ(r2.exit.code, 0) << r2.description;
     EXPECT_TRUE(contains(r2.out, ": ok (")) << r2.description;
   }
+  // A real Scitos needs its own rooms file: without SCITOS_ROOMS its config says so.
+  const std::string scitos = (kSourceDir / "configs" / "scitos.yaml").string();
+  if (std::getenv("SCITOS_ROOMS") == nullptr) {
+    const RunResult no_rooms = beckon({"validate", scitos}, dir);
+    EXPECT_EQ(no_rooms.exit.code, 2) << no_rooms.description;
+    EXPECT_TRUE(contains(no_rooms.err, "environment variable 'SCITOS_ROOMS' is not set")) << no_rooms.err;
+  }
+  const RunResult with_rooms = beckon({"validate", scitos}, dir, 60, {{"SCITOS_ROOMS=/tmp/rooms.yaml"}, false, {}});
+  EXPECT_EQ(with_rooms.exit.code, 0) << with_rooms.description;
 }
 
 // Parameter, remap and qos errors need the bundled plugins' schemas.

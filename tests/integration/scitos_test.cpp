@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "support/beckon_env.hpp"
@@ -126,10 +128,11 @@ TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
       << "help comes last: " << replies.back();
 
   // Navigation goals on nav2's topic, frame map: the kitchen, the step forward, the office, the
-  // stop's cancel (where the robot stands), the office again on resume. The refused museum is not
-  // sent.
+  // stop's cancel (where the robot stands), the office again on resume, and a last cancel when
+  // the deployment winds down (the backend never takes a goal as done). The refused museum is
+  // not sent.
   const auto goals = s.on("rt/goal_pose");
-  ASSERT_EQ(goals.size(), 5u) << s.run.out << s.run.err;
+  ASSERT_EQ(goals.size(), 6u) << s.run.out << s.run.err;
   for (const Logged* g : goals) EXPECT_EQ(string_at(g->data.at("header"), "frame_id"), "map");
   EXPECT_NEAR(*number_at(goals[0]->data, "pose.position.x"), 9.5, 1e-9);
   EXPECT_NEAR(*number_at(goals[0]->data, "pose.position.y"), 1.5, 1e-9);
@@ -166,26 +169,41 @@ TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
   EXPECT_NEAR(poses.back().x, 2.0, 0.06);
   EXPECT_NEAR(poses.back().y, 6.8, 0.06);
 
-  // "this is the kitchen" moved the kitchen to where the robot stood after its step forward.
+  // "this is the kitchen" moved the kitchen to where the robot stood after its step forward
+  // (from 9.5, 1.5: one metre along the heading it arrived with); the office stayed.
   const std::string saved = read_file(rooms);
-  EXPECT_TRUE(contains(saved, "kitchen: [10.4")) << saved;
-  EXPECT_TRUE(contains(saved, "office: [2, 6.7")) << saved;
+  const auto room = [&](const std::string& name) -> std::optional<std::pair<double, double>> {
+    const std::size_t at = saved.find(name + ": [");
+    if (at == std::string::npos) return std::nullopt;
+    char* end = nullptr;
+    const double x = std::strtod(saved.c_str() + at + name.size() + 3, &end);
+    return std::pair{x, std::strtod(end + 1, nullptr)};  // y: past the comma
+  };
+  const auto kitchen = room("kitchen"), office = room("office");
+  ASSERT_TRUE(kitchen && office) << saved;
+  EXPECT_NEAR(std::hypot(kitchen->first - 9.5, kitchen->second - 1.5), 1.0, 0.08) << saved;
+  EXPECT_NEAR(office->first, 2.0, 1e-12) << saved;
+  EXPECT_NEAR(office->second, 6.8, 1e-12) << saved;
 
   // The route over the floor plan, as `beckon plot route` draws it.
   const fs::path png = dir / "route.png";
-  const RunResult plot = beckon({"plot", "route", (dir / "bus.jsonl").string(), "-o", png.string(), "--map",
-                                 (kSourceDir / "configs" / "maps" / "scitos-lab.yaml").string()},
-                                dir, 60);
+  const RunResult plot =
+      beckon({"plot", "route", (dir / "bus.jsonl").string(), "-o", png.string(), "--map",
+              (kSourceDir / "configs" / "maps" / "scitos-lab.yaml").string()},
+             dir, 60);
   EXPECT_EQ(plot.exit.code, 0) << plot.out << plot.err;
   EXPECT_EQ(read_file(png).substr(0, 4), "\x89PNG");
   EXPECT_TRUE(contains(plot.out, "sentences)")) << plot.out;
-  EXPECT_EQ(beckon({"plot", "route", (dir / "missing.jsonl").string(), "-o", png.string()}, dir, 30).exit.code, 2);
+  EXPECT_EQ(beckon({"plot", "route", (dir / "missing.jsonl").string(), "-o", png.string()}, dir, 30)
+                .exit.code,
+            2);
 
-  // "turn your head to the left": the RoboHead's pan joint on scitos_drivers' topic.
+  // "turn your head to the left": the RoboHead's pan joint on scitos_drivers' topic, 45 degrees
+  // left of straight ahead (HeadPan 180 by default).
   const auto head = s.on("rt/head/commanded_state");
   ASSERT_EQ(head.size(), 1u);
   EXPECT_EQ(head[0]->data.at("name").as_array().at(0).as_string(), "HeadPan");
-  EXPECT_EQ(head[0]->data.at("position").as_array().at(0).as_double(), 45.0);
+  EXPECT_EQ(head[0]->data.at("position").as_array().at(0).as_double(), 225.0);
 }
 
 // Unknown rooms, absurd, zero and vague distances, turns past a circle, words outside the
@@ -202,7 +220,7 @@ TEST(Scitos, BadCommandsAreRefusedAloudAndNothingMoves) {
   const std::vector<std::string> replies = s.replies();
   const std::vector<std::string> expected = {"I do not know the library",
                                              "I will not move 500 meters; I move at most 20 meters",
-                                             "I will not move 0 meters; I move at most 20 meters",
+                                             "Please tell me a distance greater than zero",
                                              "Please tell me how far", "How far should I turn?"};
   for (const std::string& e : expected)
     EXPECT_NE(std::find(replies.begin(), replies.end(), e), replies.end())
@@ -234,8 +252,17 @@ TEST(Scitos, TheBumperLatchesTheStopUntilAReset) {
   ASSERT_GE(stops.size(), 3u);
   EXPECT_TRUE(stops[1]->data.at("data").as_bool());
   EXPECT_NEAR(stops[1]->t, bumped, 0.01);
-  EXPECT_GT(s.said_at("My emergency stop is on. Say reset to release it"), bumped);
-  EXPECT_GT(s.said_at("My stop is released"), bumped);
+  const double refused = s.said_at("My emergency stop is on. Say reset to release it");
+  const double released = s.said_at("My stop is released");
+  EXPECT_GT(refused, bumped);
+  EXPECT_GT(released, refused);
+  // Latched: nothing but zero on rt/cmd_vel, and no goal, from the bump to the reset.
+  for (const Logged* t : s.on("rt/cmd_vel"))
+    if (t->t > bumped && t->t < released) {
+      EXPECT_TRUE(zero_twist(t->data)) << "moving while stopped at t=" << t->t;
+    }
+  for (const Logged* g : s.on("rt/goal_pose"))
+    EXPECT_FALSE(g->t > bumped + 0.01 && g->t < released) << "a goal while stopped at t=" << g->t;
   // At the wall: the east wall's inner face is at x = 11.95, the robot's radius 0.35.
   double x_at_wall = 0, x_end = 0;
   for (const Session::Pose& p : s.poses()) {
@@ -255,7 +282,8 @@ TEST(Scitos, CorruptRoomsFileAndMissingMapAreRefused) {
   const fs::path rooms = dir.write("rooms.yaml", corrupt);
   const Session bad_rooms = run_session(dir, kDomainRefused, "go to the kitchen\n", rooms);
   EXPECT_NE(bad_rooms.run.exit.code, 0);
-  EXPECT_TRUE(contains(bad_rooms.run.err, rooms.string() + ":3")) << bad_rooms.run.out << bad_rooms.run.err;
+  EXPECT_TRUE(contains(bad_rooms.run.err, rooms.string() + ":3"))
+      << bad_rooms.run.out << bad_rooms.run.err;
   EXPECT_EQ(read_file(rooms), corrupt);
   EXPECT_TRUE(bad_rooms.on("rt/cmd_vel").empty());
 
@@ -270,46 +298,56 @@ TEST(Scitos, CorruptRoomsFileAndMissingMapAreRefused) {
 // including what fusion.interpreter would never send — against the navigation simulator.
 TEST(Scitos, TheBackendDropsMotionWhileStoppedAndKeepsEveryCommandWithinLimits) {
   TempDir dir;
-  const auto at = [](double t_s, const std::string& topic, const std::string& type, const std::string& data) {
-    return "{\"t\":" + std::to_string(static_cast<long long>(t_s * 1e9)) + ",\"topic\":\"" + topic + "\",\"type\":\"" +
-           type + "\",\"data\":" + data + "}\n";
+  const auto at = [](double t_s, const std::string& topic, const std::string& type,
+                     const std::string& data) {
+    return "{\"t\":" + std::to_string(static_cast<long long>(t_s * 1e9)) + ",\"topic\":\"" + topic +
+           "\",\"type\":\"" + type + "\",\"data\":" + data + "}\n";
   };
   const std::string vel = "beckon::msg::VelocityCommand", cmd = "beckon::msg::Intent",
-                    goal = "geometry_msgs::msg::dds_::PoseStamped_", joints = "sensor_msgs::msg::dds_::JointState_";
-  const std::string map_goal = R"({"header":{"frame_id":"map"},"pose":{"position":{"x":3},"orientation":{"w":1}}})";
-  dir.write("commands.jsonl",
-            at(0.5, "beckon/velocity", vel, R"({"linear":0.5})") +                 // drive on
-            at(1.5, "beckon/command", cmd, R"({"action":"stop"})") +               // latched
-            at(2.0, "beckon/velocity", vel, R"({"linear":0.5})") +                 // dropped
-            at(2.5, "beckon/goal", goal, map_goal) +                               // dropped
-            at(3.5, "beckon/command", cmd, R"({"action":"reset"})") +              // released
-            at(4.0, "beckon/velocity", vel, R"({"linear":5.0,"angular":1.0,"duration":1.0})") +  // limited, 1 s
-            at(6.0, "beckon/goal", goal, R"({"header":{"frame_id":"odom"},"pose":{"orientation":{"w":1}}})") +
-            at(6.1, "beckon/goal", goal, R"({"header":{"frame_id":"map"},"pose":{"position":{"x":1}}})") +
-            at(6.2, "beckon/velocity", vel, R"({"linear":0.2,"duration":-1})") +
-            at(6.3, "beckon/command", cmd, R"({"action":"jump"})") +
-            at(6.6, "beckon/head", joints, R"({"name":["HeadTilt","Leds"],"position":[90,1]})") +
-            at(6.7, "beckon/head", joints, R"({"name":["Arm"],"position":[1]})") +
-            at(7.0, "beckon/goal", goal, map_goal));
-  const fs::path config = dir.write("backend.yaml", "beckon: 1\nname: scitos-backend\ndomain: " +
-                                                        std::to_string(kDomainBackend) +
-                                                        "\nclock: replay\nlinger: 3\ninstances:\n"
-                                                        "  - {name: commands, plugin: replay.file, params: {file: commands.jsonl}}\n"
-                                                        "  - {name: base, plugin: backend.scitos}\n"
-                                                        "  - {name: robot, plugin: backend.navigation_sim}\n");
+                    goal = "geometry_msgs::msg::dds_::PoseStamped_",
+                    joints = "sensor_msgs::msg::dds_::JointState_";
+  const std::string map_goal =
+      R"({"header":{"frame_id":"map"},"pose":{"position":{"x":3},"orientation":{"w":1}}})";
+  dir.write(
+      "commands.jsonl",
+      at(0.5, "beckon/velocity", vel, R"({"linear":0.5})") +         // drive on
+          at(1.5, "beckon/command", cmd, R"({"action":"stop"})") +   // latched
+          at(2.0, "beckon/velocity", vel, R"({"linear":0.5})") +     // dropped
+          at(2.5, "beckon/goal", goal, map_goal) +                   // dropped
+          at(3.5, "beckon/command", cmd, R"({"action":"reset"})") +  // released
+          at(4.0, "beckon/velocity", vel,
+             R"({"linear":5.0,"angular":1.0,"duration":1.0})") +  // limited, 1 s
+          at(6.0, "beckon/goal", goal,
+             R"({"header":{"frame_id":"odom"},"pose":{"orientation":{"w":1}}})") +
+          at(6.1, "beckon/goal", goal,
+             R"({"header":{"frame_id":"map"},"pose":{"position":{"x":1}}})") +
+          at(6.2, "beckon/velocity", vel, R"({"linear":0.2,"duration":-1})") +
+          at(6.3, "beckon/command", cmd, R"({"action":"jump"})") +
+          at(6.6, "beckon/head", joints, R"({"name":["HeadTilt","Leds"],"position":[90,1]})") +
+          at(6.7, "beckon/head", joints, R"({"name":["Arm"],"position":[1]})") +
+          at(7.0, "beckon/goal", goal, map_goal));
+  const fs::path config =
+      dir.write("backend.yaml",
+                "beckon: 1\nname: scitos-backend\ndomain: " + std::to_string(kDomainBackend) +
+                    "\nclock: replay\nlinger: 3\ninstances:\n"
+                    "  - {name: commands, plugin: replay.file, params: {file: commands.jsonl}}\n"
+                    "  - {name: base, plugin: backend.scitos}\n"
+                    "  - {name: robot, plugin: backend.navigation_sim}\n");
   const fs::path bus_log = dir / "bus.jsonl";
   const RunResult r = beckon({"run", config.string(), "--bus-log", bus_log.string()}, dir, 120);
   ASSERT_EQ(r.exit.code, 0) << r.out << r.err;
   Session s{r, {}};
   for (const Json& j : json_lines(read_file(bus_log)))
-    s.log.push_back({static_cast<double>(j.at("t").as_int()) * 1e-9, j.at("topic").as_string(), j.at("data")});
+    s.log.push_back(
+        {static_cast<double>(j.at("t").as_int()) * 1e-9, j.at("topic").as_string(), j.at("data")});
   const auto drives = s.on("beckon/velocity");
   ASSERT_FALSE(drives.empty()) << r.out << r.err;
   const double t0 = drives.front()->t - 0.5;  // the recording's time 0 on the host clock
 
   double max_linear = 0, max_angular = 0;
   for (const Logged* t : s.on("rt/cmd_vel")) {
-    const double rel = t->t - t0, v = *number_at(t->data, "linear.x"), w = *number_at(t->data, "angular.z");
+    const double rel = t->t - t0, v = *number_at(t->data, "linear.x"),
+                 w = *number_at(t->data, "angular.z");
     if (rel > 1.5 && rel < 3.5) {
       EXPECT_TRUE(zero_twist(t->data)) << "moving while stopped at t=" << rel;
     }
@@ -330,10 +368,12 @@ TEST(Scitos, TheBackendDropsMotionWhileStoppedAndKeepsEveryCommandWithinLimits) 
   EXPECT_GT(goals[1]->t - t0, 9.9) << "cancelled when the deployment winds down";
   const auto poses = s.poses();
   ASSERT_FALSE(poses.empty());
-  EXPECT_NEAR(*number_at(goals[1]->data, "pose.position.x"), poses.back().x, 0.1) << "where the robot stood";
+  EXPECT_NEAR(*number_at(goals[1]->data, "pose.position.x"), poses.back().x, 0.1)
+      << "where the robot stood";
   const auto head = s.on("rt/head/commanded_state");
   ASSERT_EQ(head.size(), 1u);
-  EXPECT_EQ(head[0]->data.at("position").as_array().at(0).as_double(), 20.0) << "HeadTilt clamped to +20 deg";
+  EXPECT_EQ(head[0]->data.at("position").as_array().at(0).as_double(), 20.0)
+      << "HeadTilt clamped to +20 deg";
   const auto lights = s.on("rt/head/lights");
   ASSERT_EQ(lights.size(), 1u);
   EXPECT_EQ(lights[0]->data.at("name").as_array().at(0).as_string(), "Leds");
@@ -341,7 +381,8 @@ TEST(Scitos, TheBackendDropsMotionWhileStoppedAndKeepsEveryCommandWithinLimits) 
   // in frame odom, the zero quaternion, the negative duration, the unknown action and joint.
   std::int64_t rejected = 0;
   for (const Logged* h : s.on("beckon/health"))
-    if (string_at(h->data, "instance") == "base") rejected = std::max<std::int64_t>(rejected, h->data.at("rejected").as_int());
+    if (string_at(h->data, "instance") == "base")
+      rejected = std::max<std::int64_t>(rejected, h->data.at("rejected").as_int());
   EXPECT_EQ(rejected, 7) << r.out << r.err;
 }
 
@@ -350,23 +391,29 @@ TEST(Scitos, TheBackendDropsMotionWhileStoppedAndKeepsEveryCommandWithinLimits) 
 TEST(Scitos, TheSpokenAndTypedDemoSessionRuns) {
   TempDir dir;
   fs::create_directories(dir / "speech");
-  for (const auto& [file, words] : {std::pair{"1-kitchen.wav", "go to the kitchen"}, std::pair{"2-stop.wav", "stop"}}) {
-    const RunResult said = run({"espeak-ng", "-w", (dir / "speech" / file).string(), words}, dir.path(), 30);
+  for (const auto& [file, words] :
+       {std::pair{"1-kitchen.wav", "go to the kitchen"}, std::pair{"2-stop.wav", "stop"}}) {
+    const RunResult said =
+        run({"espeak-ng", "-w", (dir / "speech" / file).string(), words}, dir.path(), 30);
     ASSERT_EQ(said.exit.code, 0) << "espeak-ng: " << said.err;
   }
   SpawnOptions env;
-  env.env = {"ROS_DOMAIN_ID=" + std::to_string(kDomainSpoken), "SCITOS_SPEECH=" + (dir / "speech").string(),
+  env.env = {"ROS_DOMAIN_ID=" + std::to_string(kDomainSpoken),
+             "SCITOS_SPEECH=" + (dir / "speech").string(),
              "SCITOS_COMMANDS=" + (kSourceDir / "configs" / "scitos-demo-commands.txt").string(),
              "SCITOS_ROOMS=" + rooms_copy(dir).string()};
-  const RunResult r = beckon({"run", kConfig.string(), "--clock", "replay", "--set", "microphone.gap=32", "--set",
-                              "keyboard.start_delay=22", "--set", "voice.wav_dir=" + (dir / "voice").string()},
-                             dir, 240, env);
+  const RunResult r =
+      beckon({"run", kConfig.string(), "--clock", "replay", "--set", "microphone.gap=32", "--set",
+              "keyboard.start_delay=22", "--set", "voice.wav_dir=" + (dir / "voice").string()},
+             dir, 240, env);
   ASSERT_EQ(r.exit.code, 0) << r.out << r.err;
-  for (const char* line : {"ears: heard 'go to the kitchen'", "interpreter: 'go to the kitchen' -> Going to the kitchen",
-                           "ears: heard 'stop'", "base: motor stop on (spoken stop)",
-                           "interpreter: 'resume' -> Resuming. Going to the office",
-                           "interpreter: 'where are you' -> I am in the office",
-                           "interpreter: 'which places are near you' -> Near me are the seminar room"})
+  for (const char* line :
+       {"ears: heard 'go to the kitchen'",
+        "interpreter: 'go to the kitchen' -> Going to the kitchen", "ears: heard 'stop'",
+        "base: motor stop on (spoken stop)",
+        "interpreter: 'resume' -> Resuming. Going to the office",
+        "interpreter: 'where are you' -> I am in the office",
+        "interpreter: 'which places are near you' -> Near me are the seminar room"})
     EXPECT_TRUE(contains(r.out, line)) << "no '" << line << "' in\n" << r.out << r.out << r.err;
 }
 
@@ -375,7 +422,8 @@ TEST(Scitos, ABadDirectiveInACommandFileNamesTheLine) {
   const Session s =
       run_session(dir, kDomainRefused, "go to the kitchen\n@wait 3\n", rooms_copy(dir));
   EXPECT_NE(s.run.exit.code, 0);
-  EXPECT_TRUE(contains(s.run.err, "commands.txt:2: unknown directive '@wait 3'")) << s.run.out << s.run.err;
+  EXPECT_TRUE(contains(s.run.err, "commands.txt:2: unknown directive '@wait 3'"))
+      << s.run.out << s.run.err;
 }
 
 }  // namespace

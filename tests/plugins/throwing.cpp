@@ -75,6 +75,19 @@ class Throwing : public beckon::Plugin {
   int throw_on_tick_ = 0;
 };
 
+// test.throwing as a sensor: a source whose failure ends its input.
+class ThrowingSensor : public Throwing {
+ public:
+  using Throwing::Throwing;
+  static beckon::TypeInfo info() {
+    beckon::TypeInfo t = Throwing::info();
+    t.name = "test.throwing_sensor";
+    t.kind = beckon::Kind::sensor;
+    t.description = "test.throwing, but of the sensor kind.";
+    return t;
+  }
+};
+
 class CtorThrows : public beckon::Plugin {
  public:
   explicit CtorThrows(const beckon_host_api& host) : Plugin(host) {
@@ -119,6 +132,7 @@ class Refuses : public beckon::Plugin {
 }  // namespace
 
 BECKON_PLUGIN(Throwing)
+BECKON_PLUGIN(ThrowingSensor)
 BECKON_PLUGIN(CtorThrows)
 BECKON_PLUGIN(ConfigureThrows)
 BECKON_PLUGIN(Refuses)

@@ -44,10 +44,14 @@ TEST(Interpreter, MoveNMetresIsTheCurrentPoseComposedWithTheStep) {
   ASSERT_EQ(right.kind, Kind::goal) << right.reply;
   EXPECT_NEAR(right.goal.x, 3, 1e-12);  // the robot's right is +x when it faces +y
   EXPECT_NEAR(right.goal.y, 2, 1e-12);
-  EXPECT_NEAR(right.goal.yaw, kPi / 2, 1e-12);  // it keeps its heading
+  EXPECT_NEAR(right.goal.yaw, 0, 1e-12);  // seed 001: times the quaternion of -pi/2 (right)
   const Action ahead = r.say("move two meters forward");
   EXPECT_NEAR(ahead.goal.x, 1, 1e-12);
   EXPECT_NEAR(ahead.goal.y, 4, 1e-12);
+  EXPECT_NEAR(ahead.goal.yaw, kPi / 2, 1e-12);  // forward keeps the heading
+  const Action left = r.say("move to the left for two meters");
+  EXPECT_NEAR(left.goal.x, -1, 1e-12);
+  EXPECT_NEAR(std::remainder(left.goal.yaw - kPi, 2 * kPi), 0, 1e-12);  // facing -x at the target
   EXPECT_EQ(ahead.reply, "Moving 2 meters forward");
   r.pose = {0, 0, 0};
   const Action timed = r.say("forward for one second");  // as far as the cruise speed goes
@@ -73,6 +77,7 @@ TEST(Interpreter, AbsurdOrVagueMovesAreRefusedAndNothingMoves) {
     EXPECT_FALSE(a.reply.empty());
   }
   EXPECT_EQ(r.say("move to right").reply, "Please tell me how far");
+  EXPECT_EQ(r.say("move zero meters left").reply, "Please tell me a distance greater than zero");
   EXPECT_EQ(r.brain.interpret({{"action", "navigate"}, {"room", "garage"}}, r.pose).reply, "I do not know the garage");
 }
 
@@ -82,11 +87,15 @@ TEST(Interpreter, DrivingSpeedsAndTurns) {
   EXPECT_EQ(forward.kind, Kind::velocity);
   EXPECT_DOUBLE_EQ(forward.linear, 0.5);
   EXPECT_DOUBLE_EQ(forward.duration, 0);  // until the next command
-  r.say("drive faster");
+  const Action faster = r.say("drive faster");  // while driving: the drive goes on faster
+  EXPECT_EQ(faster.kind, Kind::velocity);
+  EXPECT_DOUBLE_EQ(faster.linear, 0.625);
   EXPECT_DOUBLE_EQ(r.say("drive backward").linear, -0.625);
+  EXPECT_DOUBLE_EQ(r.say("slower").linear, -0.5);
   for (int i = 0; i < 20; ++i) r.say("drive faster");
   EXPECT_DOUBLE_EQ(r.brain.speed(), 1.4);  // the Scitos' limit
   EXPECT_EQ(r.say("stop").kind, Kind::stop);
+  EXPECT_EQ(r.say("faster").kind, Kind::none);  // not driving: only the speed changes
   r.pose.yaw = 3;
   const Action around = r.say("turn around");
   ASSERT_EQ(around.kind, Kind::goal);
@@ -162,6 +171,18 @@ TEST(Interpreter, AStopRefusesMotionUntilResetAndResumeSendsTheInterruptedGoalAg
   const Action nothing = r.say("resume");
   EXPECT_TRUE(nothing.refused);
   EXPECT_EQ(nothing.reply, "There is nothing to resume");
+}
+
+TEST(Interpreter, AShortMoveIsNotReachedWhereItStarts) {
+  Robot r;
+  const Action step = r.brain.interpret({{"action", "move"}, {"distance", "20"}, {"unit", "cm"}, {"direction", "forward"}},
+                                         r.pose);
+  ASSERT_EQ(step.kind, Kind::goal);
+  r.brain.update(r.pose);  // 0.2 m away, within arrive_distance, but nothing done yet
+  EXPECT_TRUE(r.brain.goal());
+  r.pose.x = 0.15;
+  r.brain.update(r.pose);
+  EXPECT_FALSE(r.brain.goal());
 }
 
 TEST(Interpreter, DrivingByHandReplacesTheGoalAndATurnIsReachedOnlyWhenItsYawIs) {

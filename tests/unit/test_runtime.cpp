@@ -371,6 +371,17 @@ TEST_F(RuntimeTest, ReplayTimeMovesOnWithoutAnyTimer) {
   EXPECT_EQ(rt->clock().monotonic_ns() - before, 5'000'000'000);
 }
 
+TEST_F(RuntimeTest, AFailedSensorNoLongerKeepsTheDeploymentRunning) {
+  // The sensor's timer throws on its 3rd tick (30 ms); error processing ends its input, so a run
+  // without --duration ends after the linger time instead of never.
+  auto rt = make("  - name: " + uniq("source") + "\n    plugin: test.throwing_sensor\n"
+                 "    params: {tick_ms: 10, throw_on_tick: 3}\n", "replay");
+  ASSERT_TRUE(rt->start());
+  const std::int64_t before = rt->clock().monotonic_ns();
+  rt->run(std::nullopt);
+  EXPECT_NEAR(static_cast<double>(rt->clock().monotonic_ns() - before) * 1e-9, 0.03 + 1.0, 0.02);  // linger 1 s
+}
+
 TEST_F(RuntimeTest, HealthIsLatchedForLateObservers) {
   auto rt = make("  - name: " + uniq("latched") + "\n    plugin: test.good\n    params: {label: x}\n", "replay");
   ASSERT_TRUE(rt->start());

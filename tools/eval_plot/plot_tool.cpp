@@ -7,6 +7,7 @@
 #include <exception>
 #include <iostream>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -70,16 +71,21 @@ int route(const std::vector<std::string>& args) {
   std::vector<beckon::eval::PathMarker> markers;
   beckon::recording::Reader reader(log);
   while (const auto s = reader.next()) {
-    if (s->topic == odom_topic) {
-      const beckon::Json& pose = s->data.at("pose").at("pose");
-      const double x = number(pose, {"orientation", "x"}), y = number(pose, {"orientation", "y"});
-      const double z = number(pose, {"orientation", "z"}), w = number(pose, {"orientation", "w"});
-      path.push_back({number(pose, {"position", "x"}), number(pose, {"position", "y"}),
-                      std::atan2(2 * (w * z + x * y), w * w + x * x - y * y - z * z)});
-    } else if (s->topic == "beckon/intent") {
-      const std::string text = s->data.find("text") ? s->data.at("text").as_string() : "";
-      markers.push_back({path.empty() ? beckon::eval::PathPose{std::nan(""), 0, 0} : path.back(),
-                         text.empty() ? s->data.at("action").as_string() : text});
+    try {
+      if (s->topic == odom_topic) {
+        const beckon::Json& pose = s->data.at("pose").at("pose");
+        const double x = number(pose, {"orientation", "x"}), y = number(pose, {"orientation", "y"});
+        const double z = number(pose, {"orientation", "z"}), w = number(pose, {"orientation", "w"});
+        path.push_back({number(pose, {"position", "x"}), number(pose, {"position", "y"}),
+                        std::atan2(2 * (w * z + x * y), w * w + x * x - y * y - z * z)});
+      } else if (s->topic == "beckon/intent") {
+        const std::string text = s->data.find("text") ? s->data.at("text").as_string() : "";
+        markers.push_back({path.empty() ? beckon::eval::PathPose{std::nan(""), 0, 0} : path.back(),
+                           text.empty() ? s->data.at("action").as_string() : text});
+      }
+    } catch (const beckon::JsonError& e) {
+      throw std::runtime_error(log + ":" + std::to_string(s->line) + ": " + s->topic + ": " +
+                               e.what());
     }
   }
   if (path.empty()) {

@@ -1,8 +1,8 @@
-// The Scitos' motor safety as a state machine (no DDS): velocity commands
-// within the robot's limits, and seed 001's stop node / the Scitos' own motor stop: once engaged
-// (emergency button, bumper, or a spoken emergency stop) every motion is dropped and navigation
-// is cancelled, until an explicit reset is asked for *and* every hazard has cleared
-// (REFERENCE.md §2). backend.scitos publishes `state()` latched (transient-local).
+// backend.scitos's motor safety as a state machine (no DDS): velocity commands within the
+// robot's limits, and seed 001's stop node, which behaves like the Scitos' own motor stop
+// (REFERENCE.md §2): once engaged (a hazard such as the bumper, or a spoken stop) every motion is
+// dropped and navigation is cancelled, until an explicit reset is asked for *and* every hazard has
+// cleared. backend.scitos publishes `state()` latched (transient-local).
 #pragma once
 
 #include <set>

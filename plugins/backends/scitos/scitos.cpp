@@ -2,9 +2,10 @@
 // only place fusion.interpreter's decisions reach the robot. Velocity becomes geometry_msgs/Twist
 // on rt/cmd_vel within the Scitos limits; navigation goals become nav2's geometry_msgs/PoseStamped
 // on rt/goal_pose (frame map); RoboHead joint commands go to rt/head/commanded_state. Seed 001's
-// stop node and the robot's own motor stop are one latched state (MotorSafety): a spoken stop or
-// the bumper drops every motion and cancels navigation until a reset is asked for and the bumper
-// has cleared; the state is published transient-local, so a late subscriber still sees it.
+// stop node is a latched state (MotorSafety) that a spoken stop or the bumper engages: it drops
+// every motion and cancels navigation until a reset is asked for and the bumper has cleared, and
+// is published transient-local, so a late subscriber still sees it. (The robot's own firmware
+// motor stop is separate: see the README.)
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -37,7 +38,7 @@ struct JointRange {
   bool light;
 };
 constexpr JointRange kHeadJoints[] = {
-    {"HeadPan", -175, 175, false},  {"HeadTilt", -7, 20, false},   {"EyesPan", -100, 100, false},
+    {"HeadPan", 0, 360, false},     {"HeadTilt", -7, 20, false},   {"EyesPan", -100, 100, false},
     {"EyesTilt", -100, 100, false}, {"EyeLidLeft", 0, 100, false}, {"EyeLidRight", 0, 100, false},
     {"HeadLight", 0, 2, true},      {"Leds", 0, 2, true},
 };
@@ -79,10 +80,10 @@ class Scitos : public beckon::Plugin {
                         "zero velocity is written this many times (ticks) on a stop")
              .range(1, 20),
          Param::string("frame_id", "map", "frame of navigation goals (nav2: map)"),
-         Param::real("goal_tolerance", 0.3,
-                     "a goal counts as reached with the robot at rest this close to it")
-             .range(0.01, 5)
-             .unit("m"),
+         Param::real("pose_timeout", 1.0,
+                     "odometry older than this is unknown: goals are refused without it")
+             .range(0.05, 60)
+             .unit("s"),
          Param::boolean("speak", true,
                         "say why a reset was refused and that the bumper stopped the robot")},
         {beckon::reads<beckon_msg_VelocityCommand>(
@@ -119,16 +120,20 @@ class Scitos : public beckon::Plugin {
   }
 
   void on_configure() override {
+    // A stop stays on across a cleanup and configure: only a reset releases it.
+    const bool was_stopped = safety_.state().stopped;
     safety_ =
         beckon::scitos::MotorSafety({param<double>("max_linear"), param<double>("max_angular")});
+    if (was_stopped) safety_.engage("kept across a reconfigure");
     period_s_ = 1.0 / param<double>("rate");
     stop_repeats_ = param<int>("stop_repeats");
     frame_id_ = param<std::string>("frame_id");
-    goal_tolerance_ = param<double>("goal_tolerance");
+    pose_timeout_ns_ = beckon::seconds(param<double>("pose_timeout")).count();
     speak_ = param<bool>("speak");
     driving_.reset();
     goal_.reset();
     odom_.reset();
+    warned_frame_ = false;
     zeros_pending_ = 0;
 
     cmd_vel_ = publisher<geometry_msgs_msg_dds__Twist_>("cmd_vel");
@@ -230,6 +235,11 @@ class Scitos : public beckon::Plugin {
       reject("goal", "zero quaternion");
       return;
     }
+    if (!pose_fresh()) {
+      // Without it a stop could not cancel the goal.
+      reject("goal", odom_ ? "the pose is out of date" : "no pose in the map frame yet");
+      return;
+    }
     if (driving_) halt_driving("navigation goal");
     goal_ = Pose{goal.pose_.position_.x_, goal.pose_.position_.y_, yaw};
     send_goal(*goal_);
@@ -274,6 +284,17 @@ class Scitos : public beckon::Plugin {
   }
 
   void on_odom(const nav_msgs_msg_dds__Odometry_& o) {
+    const std::string_view frame = beckon::str(o.header_.frame_id_);
+    if (frame != frame_id_) {
+      // A cancel is a goal where the robot stands, in the goals' frame: another frame's pose
+      // would send the robot somewhere else.
+      if (!warned_frame_)
+        log_warn("odometry in frame '", beckon::printable(frame, 40), "', not '", frame_id_,
+                 "': ignored (remap 'odom' to a localised pose in the map frame)");
+      warned_frame_ = true;
+      reject("odom", "frame is not " + frame_id_);
+      return;
+    }
     const double yaw = beckon::yaw_of(o.pose_.pose_.orientation_);
     if (!std::isfinite(o.pose_.pose_.position_.x_) || !std::isfinite(o.pose_.pose_.position_.y_) ||
         !std::isfinite(yaw)) {
@@ -281,16 +302,10 @@ class Scitos : public beckon::Plugin {
       return;
     }
     odom_ = Pose{o.pose_.pose_.position_.x_, o.pose_.pose_.position_.y_, yaw};
-    // Reached = near the goal *and* at rest: until the navigation stack has finished its last
-    // centimetres, a stop must still cancel it.
-    const bool at_rest = std::fabs(o.twist_.twist_.linear_.x_) < 1e-3 &&
-                         std::fabs(o.twist_.twist_.angular_.z_) < 1e-3;
-    if (goal_ && at_rest &&
-        std::hypot(goal_->x - odom_->x, goal_->y - odom_->y) <= goal_tolerance_) {
-      log_info("goal reached: x=", fixed(odom_->x, 2), " y=", fixed(odom_->y, 2));
-      goal_.reset();
-    }
+    odom_ns_ = now_ns();
   }
+
+  bool pose_fresh() const { return odom_ && now_ns() - odom_ns_ <= pose_timeout_ns_; }
 
   // --- outputs ---------------------------------------------------------------------------------
 
@@ -327,14 +342,16 @@ class Scitos : public beckon::Plugin {
   }
 
   // nav2 takes a new goal as a pre-emption of the old; one where the robot stands ends at once.
+  // The goal stays "sent" until this: it is never taken as reached here, since the robot may
+  // still be turning or on its last centimetres, and a goal where the robot stands costs nothing.
   void cancel_goal(const std::string& why) {
-    const bool running = goal_.has_value();
     goal_.reset();
-    if (odom_) {
+    if (pose_fresh()) {
       send_goal(*odom_);
-      if (running) log_info("navigation cancelled (", why, ")");
-    } else if (running) {
-      log_warn("navigation cancel (", why, ") without odometry: no goal to pre-empt it with");
+      log_info("navigation cancelled (", why, ")");
+    } else {
+      log_error("navigation cancel (", why,
+                ") without a current pose: no goal to pre-empt it with");
     }
   }
 
@@ -387,11 +404,13 @@ class Scitos : public beckon::Plugin {
   double period_s_ = 0.05;
   int stop_repeats_ = 3;
   std::string frame_id_ = "map";
-  double goal_tolerance_ = 0.3;
+  std::int64_t pose_timeout_ns_ = 0;
   bool speak_ = true;
   std::optional<Drive> driving_;
-  std::optional<Pose> goal_;  // the navigation goal running now
+  std::optional<Pose> goal_;  // the navigation goal sent last, until it is cancelled
   std::optional<Pose> odom_;
+  std::int64_t odom_ns_ = 0;  // host time of odom_
+  bool warned_frame_ = false;
   int zeros_pending_ = 0;
 
   beckon::Publisher<geometry_msgs_msg_dds__Twist_> cmd_vel_;

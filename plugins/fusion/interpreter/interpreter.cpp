@@ -61,17 +61,21 @@ Action Interpreter::move(const Slots& s, const Pose2D& pose) const {
   } else {
     return reply("Please tell me how far", true);
   }
-  if (!(distance > 0) || distance > config_.max_move)
+  if (!(distance > 0)) return reply("Please tell me a distance greater than zero", true);
+  if (distance > config_.max_move)
     return reply("I will not move " + metres(distance) + "; I move at most " + metres(config_.max_move), true);
-  double ahead = 0, left = 0;
+  // Seed 001 §4.4.2: the target's orientation is the current one times the quaternion of the
+  // direction's yaw (left +pi/2, right -pi/2); backward keeps the heading (the robot backs up).
+  double ahead = 0, left = 0, turn = 0;
   if (direction == "forward") ahead = distance;
   else if (direction == "backward") ahead = -distance;
-  else if (direction == "left") left = distance;
-  else if (direction == "right") left = -distance;
+  else if (direction == "left") left = distance, turn = std::numbers::pi / 2;
+  else if (direction == "right") left = -distance, turn = -std::numbers::pi / 2;
   else return reply("Which way should I move?", true);
   Action a;
   a.kind = Action::Kind::goal;
-  a.goal = compose(pose, ahead, left);  // the robot keeps its heading at the target
+  a.goal = compose(pose, ahead, left);
+  a.goal.yaw = wrap(pose.yaw + turn);
   a.reply = "Moving " + metres(distance) + " " + direction;
   return a;
 }
@@ -81,15 +85,24 @@ Action Interpreter::interpret(const Slots& s, const Pose2D& pose) {
   const bool motion = a.kind == Action::Kind::velocity || a.kind == Action::Kind::goal;
   if (motion && stopped_)
     return reply("My emergency stop is on. Say reset to release it", true);
-  if (a.kind == Action::Kind::goal) goal_ = a;
-  if (a.kind == Action::Kind::velocity) goal_.reset();  // driving by hand replaces the goal
+  if (a.kind == Action::Kind::goal) {
+    goal_ = a;
+    // A short move is reached only once it is mostly done, not at once from where it starts.
+    goal_reach_ = std::min(config_.arrive_distance, 0.5 * std::hypot(a.goal.x - pose.x, a.goal.y - pose.y));
+    driving_ = 0;
+  }
+  if (a.kind == Action::Kind::velocity) {
+    goal_.reset();  // driving by hand replaces the goal
+    driving_ = a.linear > 0 ? 1 : a.linear < 0 ? -1 : 0;
+  }
+  if (a.kind == Action::Kind::stop) driving_ = 0;
   return a;
 }
 
 void Interpreter::update(const Pose2D& pose) {
   if (!goal_ || stopped_) return;  // a stopped goal stays, to be resumed
   const Pose2D& g = goal_->goal;
-  if (std::hypot(g.x - pose.x, g.y - pose.y) <= config_.arrive_distance &&
+  if (std::hypot(g.x - pose.x, g.y - pose.y) <= goal_reach_ &&
       std::fabs(wrap(g.yaw - pose.yaw)) <= config_.arrive_yaw)
     goal_.reset();
 }
@@ -104,8 +117,11 @@ Action Interpreter::decide(const Slots& s, const Pose2D& pose) {
   } else if (action == "faster" || action == "slower") {
     const double k = action == "faster" ? config_.speed_step : 1 / config_.speed_step;
     speed_ = std::clamp(speed_ * k, 0.05, config_.max_speed);
-    turn_ = std::clamp(turn_ * k, 0.05, config_.max_turn_speed);
     a = reply(std::string(action == "faster" ? "Faster" : "Slower") + ": " + metres(speed_) + " per second");
+    if (driving_ != 0) {  // a drive in progress goes on at the new speed
+      a.kind = Action::Kind::velocity;
+      a.linear = driving_ * speed_;
+    }
   } else if (action == "stop") {
     a.kind = Action::Kind::stop;
     a.reply = "Stopping";

@@ -19,10 +19,8 @@ struct Pose2D {
 
 struct Config {
   double cruise_speed = 0.5;   // m/s for "drive forward"
-  double turn_speed = 0.8;     // rad/s
-  double speed_step = 1.25;    // "faster" multiplies the speeds, "slower" divides them
-  double max_speed = 1.4;      // the Scitos' limits (REFERENCE.md): 1.4 m/s, 200 deg/s
-  double max_turn_speed = 3.49;
+  double speed_step = 1.25;    // "faster" multiplies the speed, "slower" divides it
+  double max_speed = 1.4;      // the Scitos' limit (REFERENCE.md): 1.4 m/s
   double max_move = 20;        // m: a longer "move N metres" is refused as a mishearing
   double arrive_distance = 0.3;  // m: a goal this close (and arrive_yaw) counts as reached
   double arrive_yaw = 0.2;       // rad
@@ -71,14 +69,15 @@ class Interpreter {
   Config config_;
   rooms::RoomMap& rooms_;
   double speed_ = config_.cruise_speed;
-  double turn_ = config_.turn_speed;
   bool stopped_ = false;
   std::optional<Action> goal_;
+  double goal_reach_ = 0;  // m: the goal counts as reached this close (less for a short move)
+  int driving_ = 0;        // +1 forward, -1 backward while driving by hand; faster/slower apply
 };
 
 // `offset` metres ahead (x) and to the left (y) of `pose`, in the map frame: the pose composed
-// with the offset rotated by the pose's yaw (seed 001: the target is the current pose times the
-// yaw quaternion applied to the step).
+// with the offset rotated by the pose's yaw. The heading is the pose's; Interpreter::move turns
+// it for a move to the side (seed 001 §4.4.2).
 Pose2D compose(const Pose2D& pose, double ahead, double left);
 
 }  // namespace beckon::interpreter

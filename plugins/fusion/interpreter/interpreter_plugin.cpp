@@ -19,19 +19,26 @@ namespace {
 
 namespace ip = beckon::interpreter;
 
-// RoboHead positions for the spoken states (degrees; eyelids percent open), as backend.scitos
-// takes them. Left is positive (counter-clockwise, REP 103).
+// RoboHead positions for the spoken states, in scitos_drivers' units: degrees for the head and
+// eyes, eyelids 0 (open) to 100 (fully closed). Where the head looks ahead and which way its pan
+// turns left are parameters (check them on the robot: the driver's pan runs 0..360 degrees).
 struct Joints {
   std::vector<std::string> names;
   std::vector<double> positions;
 };
 
-std::optional<Joints> head_joints(const std::string& part, const std::string& state) {
+struct HeadPan {
+  double ahead = 180;  // HeadPan looking straight ahead
+  double turn = 45;    // added for "left", subtracted for "right"
+};
+
+std::optional<Joints> head_joints(const std::string& part, const std::string& state,
+                                  const HeadPan& pan) {
   const auto value = state.substr(state.find('=') + 1);
   if (part == "head") {
-    if (state == "pan=left") return Joints{{"HeadPan"}, {45}};
-    if (state == "pan=right") return Joints{{"HeadPan"}, {-45}};
-    if (state == "pan=center") return Joints{{"HeadPan", "HeadTilt"}, {0, 0}};
+    if (state == "pan=left") return Joints{{"HeadPan"}, {pan.ahead + pan.turn}};
+    if (state == "pan=right") return Joints{{"HeadPan"}, {pan.ahead - pan.turn}};
+    if (state == "pan=center") return Joints{{"HeadPan", "HeadTilt"}, {pan.ahead, 0}};
     if (state == "tilt=up") return Joints{{"HeadTilt"}, {20}};
     if (state == "tilt=down") return Joints{{"HeadTilt"}, {-7}};
   } else if (part == "eyes") {
@@ -41,9 +48,10 @@ std::optional<Joints> head_joints(const std::string& part, const std::string& st
     if (value == "down") return Joints{{"EyesTilt"}, {-50}};
     if (value == "center") return Joints{{"EyesPan", "EyesTilt"}, {0, 0}};
   } else if (part == "eyelids") {
-    if (value == "open") return Joints{{"EyeLidLeft", "EyeLidRight"}, {100, 100}};
-    if (value == "closed" || value == "blink") return Joints{{"EyeLidLeft", "EyeLidRight"}, {0, 0}};
-    if (value == "wink") return Joints{{"EyeLidLeft"}, {0}};
+    if (value == "open") return Joints{{"EyeLidLeft", "EyeLidRight"}, {0, 0}};
+    if (value == "closed" || value == "blink")
+      return Joints{{"EyeLidLeft", "EyeLidRight"}, {100, 100}};
+    if (value == "wink") return Joints{{"EyeLidLeft"}, {100}};
   } else if (part == "leds" || part == "lights") {
     const char* joint = part == "leds" ? "Leds" : "HeadLight";
     if (value == "on") return Joints{{joint}, {1}};
@@ -76,17 +84,18 @@ class InterpreterPlugin : public beckon::Plugin {
         "nav2 goals "
         "(rooms by name, moves composed with the pose), the latched stop and its reset, RoboHead "
         "joints and "
-        "spoken replies (where am I, places near, help, small talk); rooms are learnt by 'this is "
-        "the X' "
-        "and saved atomically.",
+        "spoken replies (where am I, places near, help, small talk); rooms are learnt by "
+        "'this is the X' and saved atomically.",
         "Apache-2.0",
         {Param::path(
              "rooms", "",
-             "rooms file (seed 001's YAML: rooms: {name: [x, y]}); created on the first label")
+             "rooms file (seed 001's YAML: rooms: {name: [x, y]}), rewritten on every label")
              .required(beckon::Json("rooms.yaml")),
+         Param::path("initial_rooms", "",
+                     "rooms read when the rooms file does not exist yet (a floor's known rooms); "
+                     "empty = none"),
          Param::real("cruise_speed", 0.5, "speed of 'drive forward'").range(0.05, 1.4).unit("m/s"),
-         Param::real("turn_speed", 0.8, "turn rate of drives").range(0.05, 3.49).unit("rad/s"),
-         Param::real("speed_step", 1.25, "'faster' multiplies the speeds by this, 'slower' divides")
+         Param::real("speed_step", 1.25, "'faster' multiplies the speed by this, 'slower' divides")
              .range(1.01, 4),
          Param::real("max_move", 20, "a longer 'move N meters' is refused")
              .range(0.1, 1000)
@@ -98,7 +107,19 @@ class InterpreterPlugin : public beckon::Plugin {
          Param::real("blink_time", 0.3, "eyelids stay closed this long in a blink or wink")
              .range(0.05, 5)
              .unit("s"),
-         Param::string("frame_id", "map", "frame of the pose and of goals")},
+         Param::real("pose_timeout", 1.0,
+                     "a pose older than this is unknown (no moves composed with it)")
+             .range(0.05, 60)
+             .unit("s"),
+         Param::real("head_pan_ahead", 180, "HeadPan that looks straight ahead")
+             .range(0, 360)
+             .unit("deg"),
+         Param::real("head_turn", 45,
+                     "HeadPan added for 'left' (negative if the pan runs the other way)")
+             .range(-180, 180)
+             .unit("deg"),
+         Param::string("frame_id", "map",
+                       "frame of the pose (odometry in another frame is ignored) and of goals")},
         {beckon::reads<beckon_msg_Intent>("intent", "beckon/intent", Qos::command,
                                           "understood sentences (intent.grammar)"),
          beckon::reads<nav_msgs_msg_dds__Odometry_>("odom", "rt/odom", Qos::sensor,
@@ -119,24 +140,31 @@ class InterpreterPlugin : public beckon::Plugin {
 
   void on_configure() override {
     rooms_file_ = param<std::string>("rooms");
+    const std::string initial = param<std::string>("initial_rooms");
+    const bool fresh = !std::filesystem::exists(rooms_file_);
     try {
-      rooms_ = beckon::rooms::RoomMap::load(rooms_file_, true);
+      rooms_ =
+          beckon::rooms::RoomMap::load(fresh && !initial.empty() ? initial : rooms_file_, true);
     } catch (const std::exception& e) {
       throw beckon::Refused(
           e.what());  // names the file and line; a corrupt file is not overwritten
     }
-    if (!std::filesystem::exists(rooms_file_))
-      log_warn(rooms_file_, " does not exist yet: no rooms known");
+    if (fresh)
+      log_warn(rooms_file_, " does not exist yet: ",
+               initial.empty() ? "no rooms known"
+                               : "rooms from " + initial + "; labels are saved to it");
     ip::Config c;
     c.cruise_speed = param<double>("cruise_speed");
-    c.turn_speed = param<double>("turn_speed");
     c.speed_step = param<double>("speed_step");
     c.max_move = param<double>("max_move");
     c.arrive_distance = param<double>("arrive_distance");
     brain_.emplace(c, rooms_);
     blink_time_ = param<double>("blink_time");
+    pose_timeout_ns_ = beckon::seconds(param<double>("pose_timeout")).count();
+    head_pan_ = {param<double>("head_pan_ahead"), param<double>("head_turn")};
     frame_id_ = param<std::string>("frame_id");
     pose_.reset();
+    warned_frame_ = false;
 
     velocity_ = publisher<beckon_msg_VelocityCommand>("velocity");
     goal_ = publisher<geometry_msgs_msg_dds__PoseStamped_>("goal");
@@ -155,6 +183,16 @@ class InterpreterPlugin : public beckon::Plugin {
 
  private:
   void on_odom(const nav_msgs_msg_dds__Odometry_& o) {
+    const std::string_view frame = beckon::str(o.header_.frame_id_);
+    if (frame != frame_id_) {
+      // Odometry's own frame drifts from the map: rooms and goals would be wrong.
+      if (!warned_frame_)
+        log_warn("odometry in frame '", beckon::printable(frame, 40), "', not '", frame_id_,
+                 "': ignored (remap 'odom' to a localised pose in the map frame)");
+      warned_frame_ = true;
+      reject("odom", "frame is not " + frame_id_);
+      return;
+    }
     const double yaw = beckon::yaw_of(o.pose_.pose_.orientation_);
     const auto& p = o.pose_.pose_.position_;
     if (!std::isfinite(p.x_) || !std::isfinite(p.y_) || !std::isfinite(yaw)) {
@@ -162,16 +200,20 @@ class InterpreterPlugin : public beckon::Plugin {
       return;
     }
     pose_ = ip::Pose2D{p.x_, p.y_, yaw};
+    pose_ns_ = now_ns();
     brain_->update(*pose_);
   }
+
+  bool pose_fresh() const { return pose_ && now_ns() - pose_ns_ <= pose_timeout_ns_; }
 
   void on_intent(const beckon_msg_Intent& intent) {
     ip::Slots slots;
     for (const auto& [key, value] : beckon::slots_of(intent.slots)) slots[key] = value;
     const std::string action(beckon::str(intent.action));
     slots["action"] = action;
-    if (!pose_ && needs_pose(action)) {
-      log_warn("'", beckon::printable(beckon::str(intent.text)), "' refused: no odometry yet");
+    if (!pose_fresh() && needs_pose(action)) {
+      log_warn("'", beckon::printable(beckon::str(intent.text)),
+               "' refused: ", pose_ ? "the pose is out of date" : "no pose in the map frame yet");
       say("I do not know where I am yet");
       return;
     }
@@ -199,14 +241,14 @@ class InterpreterPlugin : public beckon::Plugin {
         save_rooms();
         break;
       case Kind::exit:
+        send_command("stop", intent);  // nothing drives on while the deployment winds down
         input_finished();
         break;
       case Kind::none:
         break;
     }
     log_info("'", beckon::printable(beckon::str(intent.text)), "' -> ",
-             a.refused ? "refused: " : "",
-             a.reply.empty() ? a.part + " " + a.state : a.reply);
+             a.refused ? "refused: " : "", a.reply.empty() ? a.part + " " + a.state : a.reply);
     if (a.kind != Kind::reset) say(a.reply);
   }
 
@@ -240,16 +282,17 @@ class InterpreterPlugin : public beckon::Plugin {
   }
 
   void send_head(const ip::Action& a) {
-    const auto joints = head_joints(a.part, a.state);
+    const auto joints = head_joints(a.part, a.state, head_pan_);
     if (!joints) {
       log_warn("no RoboHead motion for ", a.part, " ", a.state);
       return;
     }
     publish_joints(*joints);
-    if (a.state == "state=blink" || a.state == "state=wink")  // the lids open again
+    if (a.part == "eyelids" &&
+        (a.state == "state=blink" || a.state == "state=wink"))  // the lids open again
       after(beckon::seconds(blink_time_), [this, wink = a.state == "state=wink"] {
-        publish_joints(wink ? Joints{{"EyeLidLeft"}, {100}}
-                            : Joints{{"EyeLidLeft", "EyeLidRight"}, {100, 100}});
+        publish_joints(wink ? Joints{{"EyeLidLeft"}, {0}}
+                            : Joints{{"EyeLidLeft", "EyeLidRight"}, {0, 0}});
       });
   }
 
@@ -282,6 +325,10 @@ class InterpreterPlugin : public beckon::Plugin {
   beckon::rooms::RoomMap rooms_;
   std::optional<ip::Interpreter> brain_;  // refers to rooms_
   std::optional<ip::Pose2D> pose_;
+  std::int64_t pose_ns_ = 0;  // host time of pose_
+  std::int64_t pose_timeout_ns_ = 0;
+  bool warned_frame_ = false;
+  HeadPan head_pan_;
   double blink_time_ = 0.3;
   std::string frame_id_ = "map";
 

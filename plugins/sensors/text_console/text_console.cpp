@@ -53,10 +53,10 @@ double pause_seconds(std::string_view directive, const std::string& path, int li
   const auto bad = [&](const std::string& why) {
     return std::runtime_error(path + ":" + std::to_string(line_no) + ": " + why);
   };
-  constexpr std::string_view kPause = "@pause";
-  if (directive.substr(0, kPause.size()) != kPause)
+  const std::string_view word = directive.substr(0, directive.find_first_of(kBlank));
+  if (word != "@pause")
     throw bad("unknown directive '" + std::string(directive) + "' (the one directive is '@pause SECONDS')");
-  const std::string number(directive.substr(kPause.size()));
+  const std::string number(directive.substr(word.size()));
   char* end = nullptr;
   const double s = std::strtod(number.c_str(), &end);
   if (end == number.c_str() || std::string_view(end).find_first_not_of(kBlank) != std::string_view::npos ||
