@@ -133,7 +133,7 @@ class Scitos : public beckon::Plugin {
     driving_.reset();
     goal_.reset();
     odom_.reset();
-    warned_frame_ = false;
+    warned_pose_ = false;
     zeros_pending_ = 0;
 
     cmd_vel_ = publisher<geometry_msgs_msg_dds__Twist_>("cmd_vel");
@@ -284,24 +284,17 @@ class Scitos : public beckon::Plugin {
   }
 
   void on_odom(const nav_msgs_msg_dds__Odometry_& o) {
-    const std::string_view frame = beckon::str(o.header_.frame_id_);
-    if (frame != frame_id_) {
-      // A cancel is a goal where the robot stands, in the goals' frame: another frame's pose
+    std::string why;
+    const auto pose = beckon::planar_pose(o, frame_id_, &why);
+    if (!pose) {
+      // A cancel is a goal where the robot stands, in the goals' frame: a pose in another frame
       // would send the robot somewhere else.
-      if (!warned_frame_)
-        log_warn("odometry in frame '", beckon::printable(frame, 40), "', not '", frame_id_,
-                 "': ignored (remap 'odom' to a localised pose in the map frame)");
-      warned_frame_ = true;
-      reject("odom", "frame is not " + frame_id_);
+      if (!warned_pose_) log_warn("odometry ignored: ", why, " (remap 'odom' to a localised pose)");
+      warned_pose_ = true;
+      reject("odom", why);
       return;
     }
-    const double yaw = beckon::yaw_of(o.pose_.pose_.orientation_);
-    if (!std::isfinite(o.pose_.pose_.position_.x_) || !std::isfinite(o.pose_.pose_.position_.y_) ||
-        !std::isfinite(yaw)) {
-      reject("odom", "non-finite pose or zero quaternion");
-      return;
-    }
-    odom_ = Pose{o.pose_.pose_.position_.x_, o.pose_.pose_.position_.y_, yaw};
+    odom_ = Pose{pose->x, pose->y, pose->yaw};
     odom_ns_ = now_ns();
   }
 
@@ -410,7 +403,7 @@ class Scitos : public beckon::Plugin {
   std::optional<Pose> goal_;  // the navigation goal sent last, until it is cancelled
   std::optional<Pose> odom_;
   std::int64_t odom_ns_ = 0;  // host time of odom_
-  bool warned_frame_ = false;
+  bool warned_pose_ = false;
   int zeros_pending_ = 0;
 
   beckon::Publisher<geometry_msgs_msg_dds__Twist_> cmd_vel_;

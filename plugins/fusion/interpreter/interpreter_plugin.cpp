@@ -164,7 +164,7 @@ class InterpreterPlugin : public beckon::Plugin {
     head_pan_ = {param<double>("head_pan_ahead"), param<double>("head_turn")};
     frame_id_ = param<std::string>("frame_id");
     pose_.reset();
-    warned_frame_ = false;
+    warned_pose_ = false;
 
     velocity_ = publisher<beckon_msg_VelocityCommand>("velocity");
     goal_ = publisher<geometry_msgs_msg_dds__PoseStamped_>("goal");
@@ -183,23 +183,16 @@ class InterpreterPlugin : public beckon::Plugin {
 
  private:
   void on_odom(const nav_msgs_msg_dds__Odometry_& o) {
-    const std::string_view frame = beckon::str(o.header_.frame_id_);
-    if (frame != frame_id_) {
+    std::string why;
+    const auto pose = beckon::planar_pose(o, frame_id_, &why);
+    if (!pose) {
       // Odometry's own frame drifts from the map: rooms and goals would be wrong.
-      if (!warned_frame_)
-        log_warn("odometry in frame '", beckon::printable(frame, 40), "', not '", frame_id_,
-                 "': ignored (remap 'odom' to a localised pose in the map frame)");
-      warned_frame_ = true;
-      reject("odom", "frame is not " + frame_id_);
+      if (!warned_pose_) log_warn("odometry ignored: ", why, " (remap 'odom' to a localised pose)");
+      warned_pose_ = true;
+      reject("odom", why);
       return;
     }
-    const double yaw = beckon::yaw_of(o.pose_.pose_.orientation_);
-    const auto& p = o.pose_.pose_.position_;
-    if (!std::isfinite(p.x_) || !std::isfinite(p.y_) || !std::isfinite(yaw)) {
-      reject("odom", "non-finite pose or zero quaternion");
-      return;
-    }
-    pose_ = ip::Pose2D{p.x_, p.y_, yaw};
+    pose_ = ip::Pose2D{pose->x, pose->y, pose->yaw};
     pose_ns_ = now_ns();
     brain_->update(*pose_);
   }
@@ -327,7 +320,7 @@ class InterpreterPlugin : public beckon::Plugin {
   std::optional<ip::Pose2D> pose_;
   std::int64_t pose_ns_ = 0;  // host time of pose_
   std::int64_t pose_timeout_ns_ = 0;
-  bool warned_frame_ = false;
+  bool warned_pose_ = false;
   HeadPan head_pan_;
   double blink_time_ = 0.3;
   std::string frame_id_ = "map";
