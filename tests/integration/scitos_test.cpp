@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,6 +23,7 @@ constexpr int kDomainBumper = 181;
 constexpr int kDomainRefused = 182;
 constexpr int kDomainBackend = 183;
 constexpr int kDomainSpoken = 184;
+constexpr int kDomainInterop = 185;  // real time: the only Scitos test that needs its own domain
 
 const fs::path kConfig = kSourceDir / "configs" / "scitos-sim.yaml";
 const fs::path kRooms = kSourceDir / "configs" / "maps" / "scitos-lab-rooms.yaml";
@@ -424,6 +426,101 @@ TEST(Scitos, ABadDirectiveInACommandFileNamesTheLine) {
   EXPECT_NE(s.run.exit.code, 0);
   EXPECT_TRUE(contains(s.run.err, "commands.txt:2: unknown directive '@wait 3'"))
       << s.run.out << s.run.err;
+}
+
+#ifndef BECKON_SCITOS_PEER
+#error "BECKON_SCITOS_PEER (the interop peer) must be defined by the build"
+#endif
+
+// backend.scitos and fusion.interpreter in `beckon run` (real time) against scitos_peer, a
+// Scitos + nav2 stand-in in C with its own copy of the ROS 2 IDL and ROS 2's QoS: it receives
+// the goal on rt/goal_pose, the head on rt/head/commanded_state, and the motor stop on
+// rt/motor_stop — also when it joins after the stop (transient-local).
+TEST(ScitosInterop, ARos2PeerGetsGoalsTheHeadAndTheLatchedStop) {
+  TempDir dir;
+  const std::string domain = std::to_string(kDomainInterop);
+  dir.write("rooms.yaml", "rooms:\n  kitchen: [3, 1]\n");
+  const std::string config =
+      dir.write("scitos.yaml",
+                "beckon: 1\nname: scitos-interop\ndomain: " + domain +
+                    "\nlinger: 0.5\ninstances:\n"
+                    "  - {name: keyboard, plugin: text.console}\n"
+                    "  - {name: grammar, plugin: intent.grammar, params: {grammar: " +
+                    (kSourceDir / "configs" / "grammars" / "scitos.gram").string() +
+                    "}}\n"
+                    "  - {name: interpreter, plugin: fusion.interpreter, params: {rooms: "
+                    "rooms.yaml}}\n"
+                    "  - {name: base, plugin: backend.scitos, params: {speak: false}}\n")
+          .string();
+  Process peer({BECKON_SCITOS_PEER, "--domain", domain, "--x", "1", "--y", "2"}, dir.path());
+  ASSERT_TRUE(wait_until([&] { return contains(peer.out(), "ready"); }, 30)) << peer.describe();
+  Process deployment(beckon_argv({"run", config}), dir.path(), SpawnOptions{{}, true, {}});
+  const auto all = [&] { return peer.describe() + deployment.describe(); };
+  const auto say = [&](const std::string& sentence) { deployment.write_stdin(sentence + "\n"); };
+  const auto lines_of = [](const std::string& out, const std::string& tag) {
+    std::vector<std::vector<std::string>> found;
+    for (const std::string& line : lines(out)) {
+      std::istringstream in(line);
+      std::vector<std::string> words;
+      for (std::string w; in >> w;) words.push_back(w);
+      if (!words.empty() && words[0] == tag) found.push_back(words);
+    }
+    return found;
+  };
+
+  // The stop state is latched from the start: off.
+  ASSERT_TRUE(wait_until([&] { return !lines_of(peer.out(), "motor_stop").empty(); }, 30)) << all();
+  EXPECT_EQ(lines_of(peer.out(), "motor_stop").front().at(2), "0");
+  // A goal, once the interpreter has the peer's pose (it answers "I do not know where I am yet"
+  // until then, so ask again).
+  ASSERT_TRUE(wait_until(
+      [&] {
+        if (!lines_of(peer.out(), "goal").empty()) return true;
+        say("go to the kitchen");
+        return wait_until([&] { return !lines_of(peer.out(), "goal").empty(); }, 1.0);
+      },
+      30))
+      << all();
+  const auto goal = lines_of(peer.out(), "goal").front();
+  EXPECT_NEAR(std::stod(goal.at(2)), 3.0, 1e-9) << all();
+  EXPECT_NEAR(std::stod(goal.at(3)), 1.0, 1e-9);
+  EXPECT_NEAR(std::stod(goal.at(4)), std::atan2(1.0 - 2.0, 3.0 - 1.0) * 180 / 3.14159265358979,
+              0.01);
+  EXPECT_EQ(goal.at(5), "map");
+
+  say("turn your head to the left");
+  ASSERT_TRUE(wait_until([&] { return !lines_of(peer.out(), "head").empty(); }, 30)) << all();
+  const auto head = lines_of(peer.out(), "head").front();
+  EXPECT_EQ(head.at(2), "HeadPan");
+  EXPECT_EQ(head.at(3), "225");
+
+  // The stop: latched on, and the route cancelled by a goal where the robot stands.
+  say("stop");
+  ASSERT_TRUE(
+      wait_until([&] { return lines_of(peer.out(), "motor_stop").back().at(2) == "1"; }, 30))
+      << all();
+  const auto cancelled = [&] {
+    for (const auto& g : lines_of(peer.out(), "goal"))
+      if (std::fabs(std::stod(g.at(2)) - 1.0) < 1e-9 && std::fabs(std::stod(g.at(3)) - 2.0) < 1e-9)
+        return true;
+    return false;
+  };
+  EXPECT_TRUE(wait_until(cancelled, 30)) << "no goal at the robot's pose (1, 2): " << all();
+
+  // A ROS 2 node that starts now still learns that the stop is on.
+  Process late({BECKON_SCITOS_PEER, "--domain", domain, "--x", "1", "--y", "2"}, dir.path());
+  ASSERT_TRUE(wait_until([&] { return !lines_of(late.out(), "motor_stop").empty(); }, 30))
+      << late.describe();
+  EXPECT_EQ(lines_of(late.out(), "motor_stop").front().at(2), "1") << late.describe();
+
+  say("reset");
+  ASSERT_TRUE(
+      wait_until([&] { return lines_of(peer.out(), "motor_stop").back().at(2) == "0"; }, 30))
+      << all();
+  deployment.close_stdin();  // the end of typed input ends the deployment
+  const auto ended = deployment.wait(30);
+  ASSERT_TRUE(ended) << all();
+  EXPECT_EQ(ended->code, 0) << all();
 }
 
 }  // namespace

@@ -17,3 +17,13 @@ set_target_properties(ros2_peer PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON 
 # POSIX clock_gettime and M_PI under strict C11.
 target_compile_definitions(ros2_peer PRIVATE _POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 target_compile_options(ros2_peer PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${BECKON_WERROR}>:-Werror>)
+
+# scitos_peer: the same for the Scitos G5 (tests/integration/scitos_test.cpp): nav2's goal, the
+# RoboHead and the latched motor stop read with ROS 2's QoS, a localised pose published.
+add_executable(scitos_peer scitos_peer.c ${ROS2_PEER_GEN}/ros2_types.c)
+target_include_directories(scitos_peer PRIVATE ${ROS2_PEER_GEN})
+target_link_libraries(scitos_peer PRIVATE CycloneDDS::ddsc m)
+set_target_properties(scitos_peer PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_compile_definitions(scitos_peer PRIVATE _POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+target_compile_options(scitos_peer PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${BECKON_WERROR}>:-Werror>)
