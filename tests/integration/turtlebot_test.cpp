@@ -103,7 +103,24 @@ TEST(TurtleBotInterop, DrivesARos2PeerClosedOnItsOdometryAndStopsIt) {
   // 1 cm) plus what the peer covers between the odometry sample that reached the goal and the
   // zero arriving (one 20 ms odometry period at the braking speed: < 0.5 deg, < 2 mm); the peer
   // has no inertia, so nothing else.
-  say("turn left");
+  // The backend refuses a closed-loop motion until the peer's odometry has reached it
+  // (discovery of the odometry writer can finish after the command source's): only then is the
+  // command said again, so an accepted turn is never doubled.
+  const auto refusals = [&] {
+    std::size_t n = 0;
+    for (const std::string& line : lines(backend.err())) n += contains(line, "no odometry yet");
+    return n;
+  };
+  bool accepted = false;
+  for (int attempt = 0; attempt < 50 && !accepted; ++attempt) {
+    const std::size_t before = refusals();
+    say("turn left");
+    ASSERT_TRUE(wait_until([&] { return contains(backend.out(), "left 90.0 deg at") || refusals() > before; }, 30))
+        << all();
+    accepted = contains(backend.out(), "left 90.0 deg at");
+    if (!accepted) wait_until([] { return false; }, 0.2);
+  }
+  ASSERT_TRUE(accepted) << all();
   ASSERT_TRUE(wait_for(backend, "done left 90.0 deg")) << all();
   ASSERT_TRUE(peer_at_rest(peer)) << all();
   auto pose = last_pose(peer.out());
