@@ -35,22 +35,19 @@ if(BECKON_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(CycloneDDS REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(Threads REQUIRED)
+include(cmake/BeckonDependencies.cmake)
 
 if(BECKON_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
 endif()
 
+# Layers (docs/architecture.md): sdk <- lib <- plugins, core, tools.
 add_subdirectory(sdk)
-add_subdirectory(sdk/conformance)
-add_subdirectory(sdk/audio)
+add_subdirectory(lib)
 add_subdirectory(core)
-add_subdirectory(tools/eval_plot)
 add_subdirectory(plugins)
-add_subdirectory(tools/scenario)
+add_subdirectory(tools)
 
 if(BECKON_BUILD_TESTS)
   add_subdirectory(tests)

@@ -36,14 +36,14 @@ endforeach()
 # gesture.dtw search and wavefront (Google Benchmark): `build/bench/dtw_bench`.
 find_package(benchmark REQUIRED)
 add_executable(dtw_bench dtw_bench.cpp)
-target_link_libraries(dtw_bench PRIVATE beckon_dtw benchmark::benchmark)
+target_link_libraries(dtw_bench PRIVATE beckon::gesture benchmark::benchmark)
 target_compile_options(dtw_bench PRIVATE ${BECKON_WARNINGS})
 set_target_properties(dtw_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # Per-frame cost of the gesture front end (bridge, segmentation, pointing, features):
 # `build/bench/gesture_frame_bench`.
 add_executable(gesture_frame_bench gesture_frame_bench.cpp)
-target_link_libraries(gesture_frame_bench PRIVATE beckon_dtw gesture_pointing_core beckon_msgs benchmark::benchmark)
+target_link_libraries(gesture_frame_bench PRIVATE beckon::gesture beckon::pointing beckon_msgs benchmark::benchmark)
 target_compile_options(gesture_frame_bench PRIVATE ${BECKON_WARNINGS})
 set_target_properties(gesture_frame_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 

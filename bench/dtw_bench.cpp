@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "dtw.hpp"
+#include "beckon/gesture/dtw.hpp"
 
 namespace {
 

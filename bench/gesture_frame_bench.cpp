@@ -13,16 +13,17 @@
 #include <string>
 #include <vector>
 
-#include "beckon/skeleton.hpp"
-#include "features.hpp"
-#include "pointing.hpp"
-#include "segmenter.hpp"
-#include "skeleton_body.hpp"
-#include "skeleton_bridge.hpp"
+#include "beckon/skeleton/joints.hpp"
+#include "beckon/gesture/features.hpp"
+#include "beckon/pointing/pointing.hpp"
+#include "beckon/gesture/segmenter.hpp"
+#include "beckon/pointing/body.hpp"
+#include "beckon/skeleton/bridge.hpp"
 
 namespace {
 
 using namespace beckon::gesture;
+using namespace beckon::skeleton;
 namespace pt = beckon::pointing;
 
 constexpr std::int64_t kFrameNs = 33'333'333;  // 30 Hz, a live Kinect

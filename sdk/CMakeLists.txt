@@ -37,7 +37,6 @@ set_target_properties(beckon_sdk PROPERTIES EXPORT_NAME sdk)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/BeckonPlugin.cmake)
 
-add_subdirectory(grammar)
 
 install(TARGETS beckon_msgs beckon_sdk EXPORT beckonTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

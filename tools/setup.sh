@@ -3,11 +3,12 @@
 set -euo pipefail
 packages=(
   cmake g++ make pkg-config
-  cyclonedds-dev cyclonedds-tools libyaml-cpp-dev
+  cyclonedds-dev cyclonedds-tools libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev jq
   libespeak-ng-dev espeak-ng
   pocketsphinx pocketsphinx-en-us libpocketsphinx-dev libsphinxbase-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libsndfile1-dev libsoxr-dev libasound2-dev libopenni2-dev libnanoflann-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -38,6 +38,5 @@ int cmd_topics(const Args& args);
 int cmd_echo(const Args& args);
 int cmd_pub(const Args& args);
 int cmd_record(const Args& args);
-int cmd_grammar(const Args& args);  // cli_grammar.cpp
 
 }  // namespace beckon::cli

@@ -11,7 +11,7 @@
 
 #include "beckon/host/runtime.hpp"
 #include "beckon/msgs.hpp"
-#include "beckon/recording.hpp"
+#include "beckon/recording/recording.hpp"
 #include "cli.hpp"
 
 namespace beckon::cli {

@@ -408,6 +408,7 @@ int main(int argc, char** argv) {
   if (command == "gesture") return exec_tool("beckon-gesture", argc, argv, 2);
   if (command == "scenario") return exec_tool("beckon-scenario", argc, argv, 2);
   if (command == "plot") return exec_tool("beckon-plot", argc, argv, 2);
+  if (command == "grammar") return exec_tool("beckon-grammar", argc, argv, 2);
   const Args args = parse_args(argc, argv, 2,
                                {"--set", "--duration", "--bus-log", "--log-level", "--type", "--count",
                                 "--timeout", "--rate", "--domain", "--wait", "--clock", "--limit", "--config", "--output"});
@@ -425,7 +426,6 @@ int main(int argc, char** argv) {
     if (command == "echo") return cmd_echo(args);
     if (command == "pub") return cmd_pub(args);
     if (command == "record") return cmd_record(args);
-    if (command == "grammar") return cmd_grammar(args);
   } catch (const std::exception& e) {
     std::cerr << "beckon " << command << ": " << e.what() << "\n";
     return 1;

@@ -1,5 +1,5 @@
 #include "beckon/host/runtime.hpp"
-#include "beckon/recording.hpp"
+#include "beckon/recording/recording.hpp"
 
 #include <unistd.h>
 

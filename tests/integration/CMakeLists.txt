@@ -24,7 +24,7 @@ target_compile_definitions(beckon_integration_tests PRIVATE
   BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The tests spawn these; build them first.
 add_dependencies(beckon_integration_tests beckon beckon-eval-speech beckon-eval-gestures beckon-gesture
-  beckon-eval-scenario beckon-scenario beckon-plot)
+  beckon-eval-scenario beckon-scenario beckon-plot beckon-grammar)
 
 # The bundled plugin libraries: every MODULE target defined under plugins/ (found by walking the
 # directory tree, so a new plugin is covered without editing this file).

@@ -8,7 +8,7 @@
 namespace beckon::itest {
 namespace {
 
-const std::string kGrammars = (kSourceDir / "sdk/grammar/grammars").string();
+const std::string kGrammars = (kSourceDir / "lib/grammar/grammars").string();
 
 TEST(Grammar, ParsePrintsOneJsonObjectAndExitCodes) {
   TempDir dir;

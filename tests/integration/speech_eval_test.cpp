@@ -82,7 +82,7 @@ TEST(EvalSpeech, ScoresRecordingsAndNamesEveryBadFile) {
                                     "adpcm.wav\tstop\n"
                                     "missing.wav\tstop\n");
   const fs::path png = dir / "confusion.png";
-  const RunResult r = beckon({"eval", "speech", "--grammar", (kSourceDir / "sdk/grammar/grammars/movement.gram").string(),
+  const RunResult r = beckon({"eval", "speech", "--grammar", (kSourceDir / "lib/grammar/grammars/movement.gram").string(),
                               "--labels", labels.string(), "--json", "--plot", png.string()},
                              dir, 240);
   ASSERT_EQ(r.exit.code, 0) << r.description << "\n" << r.err;
@@ -109,7 +109,7 @@ TEST(EvalSpeech, ScoresRecordingsAndNamesEveryBadFile) {
 
 TEST(EvalSpeech, BadArgumentsExitTwoWithTheReason) {
   TempDir dir;
-  const fs::path grammar = kSourceDir / "sdk/grammar/grammars/movement.gram";
+  const fs::path grammar = kSourceDir / "lib/grammar/grammars/movement.gram";
   const RunResult no_labels = beckon({"eval", "speech", "--grammar", grammar.string(), "--labels",
                                       (dir / "nope.tsv").string()}, dir);
   EXPECT_EQ(no_labels.exit.code, 2);

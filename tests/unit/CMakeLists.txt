@@ -52,8 +52,7 @@ beckon_unit_test(unit_intent_grammar 161 test_intent_grammar.cpp)
 add_dependencies(unit_intent_grammar intent_grammar)
 # output.espeak: links espeak-ng itself only to learn whether espeak can start here (skip if not).
 beckon_unit_test(unit_espeak 162 test_espeak.cpp)
-target_link_libraries(unit_espeak PRIVATE beckon_audio ${ESPEAK_NG_LIBRARY})
-target_include_directories(unit_espeak PRIVATE ${ESPEAK_NG_INCLUDE_DIR})
+target_link_libraries(unit_espeak PRIVATE beckon_audio beckon_dep::espeak)
 add_dependencies(unit_espeak espeak_output)
 # audio.direction: its DSP library directly, and the plugin fed by audio.file; speech from the
 # espeak-ng program, and the shared corpora's recordings when present (skipped without them).
@@ -72,22 +71,22 @@ beckon_unit_test(unit_audio_alsa 166 test_audio_alsa.cpp)
 add_dependencies(unit_audio_alsa audio_alsa)
 # speech.pocketsphinx: its endpointer/recogniser library directly, and the plugin on the bus.
 beckon_unit_test(unit_speech 167 test_speech.cpp)
-target_link_libraries(unit_speech PRIVATE beckon_speech beckon_grammar beckon_audio)
+target_link_libraries(unit_speech PRIVATE beckon::speech beckon::grammar beckon::audio)
 add_dependencies(unit_speech audio_file speech_pocketsphinx audio_direction intent_grammar)
 target_compile_definitions(unit_speech PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 # Also in the ASan+UBSan run (31 s there, no findings when added).
 set_tests_properties(unit_speech PROPERTIES TIMEOUT 300 LABELS "unit;speech")
 # DTW library of gesture.dtw (no DDS).
-beckon_library_test(unit_dtw test_dtw.cpp beckon_dtw)
+beckon_library_test(unit_dtw test_dtw.cpp beckon::gesture)
 # MSR Action3D reading, gesture features and recognition on the shared clips (no DDS).
-beckon_library_test(unit_gesture_data test_gesture_data.cpp beckon_dtw beckon_host)
+beckon_library_test(unit_gesture_data test_gesture_data.cpp beckon::gesture beckon_host)
 # gesture.pointing: its geometry library directly, and the plugin on the bus.
 beckon_unit_test(unit_gesture_pointing 170 test_gesture_pointing.cpp)
-target_link_libraries(unit_gesture_pointing PRIVATE gesture_pointing_core)
+target_link_libraries(unit_gesture_pointing PRIVATE beckon::pointing beckon::skeleton)
 add_dependencies(unit_gesture_pointing gesture_pointing)
 # gesture.dtw below the bus: segmentation, the Skeleton bridge, the template database and the
 # recogniser (no DDS entities; the bridge uses the message types).
-beckon_library_test(unit_gesture_recognizer test_gesture_recognizer.cpp beckon_dtw beckon_host)
+beckon_library_test(unit_gesture_recognizer test_gesture_recognizer.cpp beckon::gesture beckon_host)
 # skeleton.openni2: without NiTE2 (wait and error modes), and its tracking path against a stand-in
 # for NiTE2 + OpenNI2 (tests/unit/fake_nite2.cpp, test-only, outside the folders the host scans).
 add_library(fake_nite2 SHARED fake_nite2.cpp)
@@ -95,6 +94,7 @@ target_compile_options(fake_nite2 PRIVATE ${BECKON_WARNINGS})
 target_link_libraries(fake_nite2 PRIVATE Threads::Threads)
 set_target_properties(fake_nite2 PROPERTIES CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 beckon_unit_test(unit_skeleton_openni2 171 test_skeleton_openni2.cpp)
+target_link_libraries(unit_skeleton_openni2 PRIVATE beckon::skeleton)
 add_dependencies(unit_skeleton_openni2 skeleton_openni2 fake_nite2)
 target_compile_definitions(unit_skeleton_openni2 PRIVATE BECKON_FAKE_NITE2="$<TARGET_FILE:fake_nite2>")
 # fusion.integrator: its decision core directly (every rule and timing edge, no DDS), and the
@@ -109,11 +109,11 @@ beckon_unit_test(unit_turtlebot 172 test_turtlebot.cpp)
 add_dependencies(unit_turtlebot turtlebot diffdrive_sim intent_keywords)
 # Scenarios (tools/scenario): the format, tracks measured by gesture.pointing's and gesture.dtw's
 # code, verdicts on bus logs (no DDS entities).
-beckon_library_test(unit_scenario test_scenario.cpp beckon_scenario gesture_pointing_core beckon::audio beckon_host)
+beckon_library_test(unit_scenario test_scenario.cpp beckon_scenario beckon::gesture beckon::pointing beckon::audio beckon_host)
 # fusion.interpreter's map of known rooms (no DDS).
 beckon_library_test(unit_rooms test_rooms.cpp interpreter_rooms beckon_host)
 # backend.navigation_sim's core: occupancy maps and paths (no DDS).
-beckon_library_test(unit_occupancy test_occupancy.cpp navigation_core beckon_host)
+beckon_library_test(unit_occupancy test_occupancy.cpp beckon::nav beckon_host)
 # fusion.interpreter's decisions on sentences of scitos.gram (no DDS).
 beckon_library_test(unit_interpreter test_interpreter.cpp interpreter_core beckon_grammar)
 # backend.scitos's motor safety (no DDS).

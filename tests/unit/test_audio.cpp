@@ -4,7 +4,7 @@
 #include <numbers>
 #include <set>
 
-#include "beckon/audio.hpp"
+#include "beckon/audio/audio.hpp"
 #include "beckon/host/runtime.hpp"
 #include "test_util.hpp"
 

@@ -24,7 +24,7 @@
 #include <sstream>
 #include <vector>
 
-#include "beckon/audio.hpp"
+#include "beckon/audio/audio.hpp"
 #include "beckon/host/runtime.hpp"
 #include "doa.hpp"
 #include "test_util.hpp"

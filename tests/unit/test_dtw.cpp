@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "dtw.hpp"
+#include "beckon/gesture/dtw.hpp"
 
 namespace beckon::gesture {
 namespace {

@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "beckon/audio.hpp"
+#include "beckon/audio/audio.hpp"
 #include "beckon/host/runtime.hpp"
 #include "test_util.hpp"
 

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <random>
 
-#include "dtw.hpp"
-#include "features.hpp"
-#include "msr_action3d.hpp"
+#include "beckon/gesture/dtw.hpp"
+#include "beckon/gesture/features.hpp"
+#include "beckon/skeleton/msr_action3d.hpp"
 #include "test_util.hpp"
 
 #ifndef BECKON_SHARED_DATA_DIR
@@ -18,6 +18,7 @@
 
 namespace beckon::gesture {
 namespace {
+using namespace skeleton;
 
 std::string clip_text(int frames, float shift = 0, float scale = 1) {
   std::string out;

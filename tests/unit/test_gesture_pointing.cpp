@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "beckon/host/runtime.hpp"
-#include "beckon/skeleton.hpp"
-#include "pointing.hpp"
+#include "beckon/skeleton/joints.hpp"
+#include "beckon/pointing/pointing.hpp"
 #include "test_util.hpp"
 
 using namespace beckon;

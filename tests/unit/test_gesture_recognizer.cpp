@@ -8,10 +8,10 @@
 #include <fstream>
 #include <numbers>
 
-#include "database.hpp"
-#include "recognizer.hpp"
-#include "segmenter.hpp"
-#include "skeleton_bridge.hpp"
+#include "beckon/gesture/database.hpp"
+#include "beckon/gesture/recognizer.hpp"
+#include "beckon/gesture/segmenter.hpp"
+#include "beckon/skeleton/bridge.hpp"
 #include "test_util.hpp"
 
 #ifndef BECKON_SHARED_DATA_DIR
@@ -20,6 +20,7 @@
 
 namespace beckon::gesture {
 namespace {
+using namespace skeleton;
 
 namespace fs = std::filesystem;
 constexpr std::int64_t kFrameNs = 1'000'000'000 / 15;  // MSR Action3D's 15 frames per second

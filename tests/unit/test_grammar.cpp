@@ -1,11 +1,11 @@
-// The JSGF library (sdk/grammar): parser features, errors with positions, imports, matching
+// The JSGF library (lib/grammar): parser features, errors with positions, imports, matching
 // with tags and slots, numbers, expansion, and the shipped grammars.
 #include <chrono>
 #include <fstream>
 #include <map>
 #include <sstream>
 
-#include "beckon/grammar.hpp"
+#include "beckon/grammar/grammar.hpp"
 #include "test_util.hpp"
 
 namespace beckon::test {
@@ -16,7 +16,7 @@ using grammar::GrammarError;
 using grammar::Match;
 using grammar::words_to_number;
 
-const fs::path kShipped = fs::path(BECKON_SOURCE_DIR) / "sdk/grammar/grammars";
+const fs::path kShipped = fs::path(BECKON_SOURCE_DIR) / "lib/grammar/grammars";
 
 Grammar from(const std::string& body) { return Grammar::parse("#JSGF V1.0;\ngrammar test;\n" + body, "test.gram"); }
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "beckon/grammar.hpp"
+#include "beckon/grammar/grammar.hpp"
 #include "interpreter.hpp"
 
 namespace fs = std::filesystem;

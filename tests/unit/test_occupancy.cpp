@@ -6,7 +6,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "occupancy.hpp"
+#include "beckon/nav/occupancy.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;

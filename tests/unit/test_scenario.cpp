@@ -6,16 +6,16 @@
 #include <cmath>
 #include <fstream>
 
-#include "beckon/audio.hpp"
+#include "beckon/audio/audio.hpp"
 #include "beckon/msgs.hpp"
-#include "beckon/recording.hpp"
-#include "database.hpp"
-#include "pointing.hpp"
-#include "recognizer.hpp"
+#include "beckon/recording/recording.hpp"
+#include "beckon/gesture/database.hpp"
+#include "beckon/pointing/pointing.hpp"
+#include "beckon/gesture/recognizer.hpp"
 #include "scenario.hpp"
-#include "segmenter.hpp"
-#include "skeleton_body.hpp"
-#include "skeleton_bridge.hpp"
+#include "beckon/gesture/segmenter.hpp"
+#include "beckon/pointing/body.hpp"
+#include "beckon/skeleton/bridge.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -111,7 +111,7 @@ TEST(ScenarioTracks, PointingsAreMeasuredAtTheirAngleByGesturePointing) {
     for (int k = 0; k < 20 && !found; ++k) {
       Sample<beckon_msg_Skeleton> msg;
       set_stamp(msg->header, std::int64_t(k) * 66'666'667, "kinect");
-      gesture::fill_joints(*msg, pointing_pose(standing_pose(), angle, 1.0));
+      skeleton::fill_joints(*msg, pointing_pose(standing_pose(), angle, 1.0));
       found = tracker.update(pointing::body_of(*msg)).pointing;
     }
     ASSERT_TRUE(found) << angle;
@@ -126,10 +126,10 @@ TEST(ScenarioTracks, SyntheticGesturesAreRecognisedWithTheShippedDatabase) {
   const gesture::TemplateDatabase db =
       gesture::load_database(fs::path(BECKON_SOURCE_DIR) / "configs/scenarios/synthetic-gestures.json");
   const gesture::Recognizer recognizer(db, {});
-  const gesture::SkeletonFrame body = standing_pose();
+  const skeleton::SkeletonFrame body = standing_pose();
   for (const std::string& label : synthetic_gestures())
     for (const int variant : {5, 6, 7, 11}) {
-      std::vector<gesture::SkeletonFrame> frames(15, body);
+      std::vector<skeleton::SkeletonFrame> frames(15, body);
       const auto g = synthetic_gesture(label, body, variant);
       frames.insert(frames.end(), g.begin(), g.end());
       frames.insert(frames.end(), 15, body);
@@ -169,7 +169,7 @@ TEST(ScenarioTracks, AudioAndSkeletonTracksPlaceEventsAtTheirTimes) {
   const auto first_sound = std::find_if(track.samples.begin(), track.samples.end(), [](std::int16_t v) { return std::abs(v) > 500; });
   EXPECT_NEAR(double(first_sound - track.samples.begin()) / 16000, 1.0, 0.01);
   // The skeleton: 15 Hz from 0 to the end of the last event plus the tail, a person throughout.
-  const auto frames = gesture::recorded_skeletons(t.skeleton);
+  const auto frames = skeleton::recorded_skeletons(t.skeleton);
   EXPECT_NEAR(double(frames.back().second) * 1e-9, t.duration_s, 0.07);
   const double forward_punch_s = double(synthetic_gesture("forward_punch", standing_pose(), 7).size() - 1) / kSkeletonRate;
   // Skeleton events start on the 15 Hz frame grid: 2.5 s is frame 37.5, so frame 38.
@@ -182,8 +182,8 @@ TEST(ScenarioTracks, AudioAndSkeletonTracksPlaceEventsAtTheirTimes) {
       return std::abs(a.second * 1e-9 - s_) < std::abs(b.second * 1e-9 - s_);
     });
   };
-  EXPECT_NEAR(at(0.2).first[gesture::left_hand].z, standing_pose()[gesture::left_hand].z, 1e-4);
-  EXPECT_GT(at(1.4).first[gesture::left_hand].z, standing_pose()[gesture::left_hand].z + 0.3);
+  EXPECT_NEAR(at(0.2).first[skeleton::left_hand].z, standing_pose()[skeleton::left_hand].z, 1e-4);
+  EXPECT_GT(at(1.4).first[skeleton::left_hand].z, standing_pose()[skeleton::left_hand].z + 0.3);
 
   // Two skeleton events that overlap are refused, naming the second.
   const Scenario overlap = read_scenario(scenario_file(dir, R"(
@@ -217,7 +217,7 @@ TEST(ScenarioTracks, ASessionPlaysTheCasesInTurnAndSlicesTheirObservations) {
   const double a_end = 0.5 + 0.8 + 1.0 + 1.0;  // start, raise + hold + lower (on the grid), tail
   EXPECT_NEAR(session.starts[1], a_end + 5.0, 0.1);
   EXPECT_NEAR(std::fmod(session.starts[1] * kSkeletonRate + 1e-9, 1.0), 0.0, 1e-6);
-  const auto frames = gesture::recorded_skeletons(session.tracks.skeleton);
+  const auto frames = skeleton::recorded_skeletons(session.tracks.skeleton);
   for (std::size_t k = 1; k < frames.size(); ++k)
     ASSERT_NEAR(double(frames[k].second - frames[k - 1].second) * 1e-9, 1 / kSkeletonRate, 1e-3) << k;
   EXPECT_NEAR(frames.back().second * 1e-9, session.tracks.duration_s, 0.07);

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "beckon/host/runtime.hpp"
-#include "beckon/skeleton.hpp"
+#include "beckon/skeleton/joints.hpp"
 #include "test_util.hpp"
 
 #ifndef BECKON_FAKE_NITE2

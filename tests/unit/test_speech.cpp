@@ -10,12 +10,12 @@
 #include <random>
 #include <vector>
 
-#include "beckon/audio.hpp"
-#include "beckon/grammar.hpp"
+#include "beckon/audio/audio.hpp"
+#include "beckon/grammar/grammar.hpp"
 #include "beckon/host/runtime.hpp"
-#include "endpointer.hpp"
-#include "recognizer.hpp"
-#include "stream.hpp"
+#include "beckon/speech/endpointer.hpp"
+#include "beckon/speech/recognizer.hpp"
+#include "beckon/speech/stream.hpp"
 #include "test_util.hpp"
 
 #ifndef BECKON_SHARED_DATA_DIR

@@ -20,16 +20,16 @@
 #include <sstream>
 #include <thread>
 
-#include "beckon/audio.hpp"
+#include "beckon/audio/audio.hpp"
 #include "beckon/msgs.hpp"
-#include "beckon/recording.hpp"
-#include "skeleton_bridge.hpp"
+#include "beckon/recording/recording.hpp"
+#include "beckon/skeleton/bridge.hpp"
 
 extern char** environ;
 
 namespace beckon::scenario {
 namespace fs = std::filesystem;
-using gesture::SkeletonFrame;
+using skeleton::SkeletonFrame;
 
 namespace {
 
@@ -278,7 +278,7 @@ int run_program(const std::vector<std::string>& args, const fs::path& log, const
 // --- the skeleton track -----------------------------------------------------------------
 
 SkeletonFrame standing_pose() {
-  using namespace gesture;
+  using namespace skeleton;
   // (y, z) of each joint in MSR order, metres; x = 2.5 m ahead of the sensor. The person faces
   // the sensor, so its left side is on the sensor's right (negative y).
   static constexpr float kYz[joint_count][2] = {
@@ -292,7 +292,7 @@ SkeletonFrame standing_pose() {
 }
 
 SkeletonFrame pointing_pose(const SkeletonFrame& body, double angle_deg, double amount) {
-  using namespace gesture;
+  using namespace skeleton;
   // A negative angle (to the sensor's left, +y) is pointed with the person's right arm.
   const bool right = angle_deg < 0;
   const MsrJoint shoulder = right ? right_shoulder : left_shoulder, elbow = right ? right_elbow : left_elbow,
@@ -333,13 +333,13 @@ struct Vec {
   Vec operator*(double k) const { return {x * k, y * k, z * k}; }
   double norm() const { return std::sqrt(x * x + y * y + z * z); }
 };
-Vec vec(const gesture::JointSample& j) { return {j.x, j.y, j.z}; }
-gesture::JointSample joint(const Vec& v) { return {float(v.x), float(v.y), float(v.z), 1.0f}; }
+Vec vec(const skeleton::JointSample& j) { return {j.x, j.y, j.z}; }
+skeleton::JointSample joint(const Vec& v) { return {float(v.x), float(v.y), float(v.z), 1.0f}; }
 
 // Puts one arm's elbow, wrist and hand so the hand is at `hand` (relative to the shoulder): a
 // two-link arm (0.28 m + 0.32 m) whose elbow bends downwards and outwards.
 void place_arm(SkeletonFrame& f, bool right, const Vec& hand) {
-  using namespace gesture;
+  using namespace skeleton;
   const MsrJoint s = right ? right_shoulder : left_shoulder;
   const Vec shoulder = vec(f[s]);
   constexpr double upper = 0.28, fore = 0.32;
@@ -444,10 +444,10 @@ std::vector<TimedFrame> clip_frames(const Event& e) {
   std::vector<TimedFrame> out;
   try {
     if (e.file.extension() == ".jsonl") {
-      const auto recorded = gesture::recorded_skeletons(e.file);
+      const auto recorded = skeleton::recorded_skeletons(e.file);
       for (const auto& [frame, t] : recorded) out.push_back({(t - recorded.front().second) * 1e-9, frame, "", "", false});
     } else {
-      const gesture::MsrClip clip = gesture::read_msr_clip(e.file);
+      const skeleton::MsrClip clip = skeleton::read_msr_clip(e.file);
       for (std::size_t i = 0; i < clip.frames.size(); ++i)
         out.push_back({double(i) / kSkeletonRate, clip.frames[i], "", "", false});
     }
@@ -556,8 +556,8 @@ CaseTrack build_track(const Case& c, double tail_s, const fs::path& dir) {
     const bool is_clip = e->kind == Event::Kind::skeleton || e->kind == Event::Kind::gesture;
     const std::string clip_id = e->kind == Event::Kind::gesture ? "synthetic " + e->gesture : e->file.filename().string();
     std::string label = e->kind == Event::Kind::gesture ? e->gesture : "";
-    if (const auto m = gesture::parse_msr_name(e->file); m && e->kind == Event::Kind::skeleton)
-      label = gesture::msr_action_name(m->action);
+    if (const auto m = skeleton::parse_msr_name(e->file); m && e->kind == Event::Kind::skeleton)
+      label = skeleton::msr_action_name(m->action);
     for (std::size_t i = 0; i < frames.size(); ++i)
       timeline.push_back({start + frames[i].t_s, frames[i].frame, is_clip ? clip_id : "", is_clip ? label : "",
                           is_clip && i + 1 == frames.size()});
@@ -615,7 +615,7 @@ Tracks write_files(const std::vector<CaseTrack>& cases, const std::vector<double
     assign(msg->label, timeline[k].label);
     msg->end_of_clip = timeline[k].end_of_clip;
     msg->frame_index = k;
-    gesture::fill_joints(*msg, timeline[k].frame);
+    skeleton::fill_joints(*msg, timeline[k].frame);
     out << recording::sample_line(ns, topic, type, type_support_of<beckon_msg_Skeleton>().to_json(msg.get())) << "\n";
   }
   if (!out) throw ScenarioError(tracks.skeleton.string() + ": cannot write the skeleton track");

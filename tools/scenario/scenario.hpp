@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "beckon/json.hpp"
-#include "msr_action3d.hpp"
+#include "beckon/skeleton/msr_action3d.hpp"
 
 namespace beckon::scenario {
 
@@ -101,17 +101,17 @@ inline constexpr int kAudioRate = 16000;
 inline constexpr double kSkeletonRate = 15;  // frames per second, as MSR Action3D and the Kinect v1
 
 // A person standing at rest 2.5 m in front of the sensor, arms down (REP 103 sensor frame).
-gesture::SkeletonFrame standing_pose();
+skeleton::SkeletonFrame standing_pose();
 // `body` pointing with the arm on the side of the angle (its own left arm for a positive angle,
 // to the sensor's right), 20 degrees below horizontal; `amount` 0..1 moves from rest to pointing.
-gesture::SkeletonFrame pointing_pose(const gesture::SkeletonFrame& body, double angle_deg, double amount);
+skeleton::SkeletonFrame pointing_pose(const skeleton::SkeletonFrame& body, double angle_deg, double amount);
 
 // Arm gestures made from kinematics, for machines without recorded clips: labels as MSR Action3D
 // names them (high_arm_wave, forward_punch, horizontal_arm_wave, side_boxing), so fusion's default
 // table applies. A variant changes speed, size and a small deterministic jitter. Frames at
 // kSkeletonRate, from `body` back to `body`.
 const std::vector<std::string>& synthetic_gestures();
-std::vector<gesture::SkeletonFrame> synthetic_gesture(const std::string& label, const gesture::SkeletonFrame& body,
+std::vector<skeleton::SkeletonFrame> synthetic_gesture(const std::string& label, const skeleton::SkeletonFrame& body,
                                                       int variant);
 
 struct Tracks {

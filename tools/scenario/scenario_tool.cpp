@@ -8,14 +8,15 @@
 #include <set>
 #include <sstream>
 
-#include "database.hpp"
-#include "features.hpp"
+#include "beckon/gesture/database.hpp"
+#include "beckon/gesture/features.hpp"
 #include "scenario.hpp"
-#include "segmenter.hpp"
+#include "beckon/gesture/segmenter.hpp"
 
 namespace fs = std::filesystem;
 using namespace beckon;
 using namespace beckon::gesture;
+using namespace beckon::skeleton;
 
 namespace {
 

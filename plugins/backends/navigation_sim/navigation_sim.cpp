@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "beckon/plugin.hpp"
-#include "occupancy.hpp"
+#include "beckon/nav/occupancy.hpp"
 
 namespace {
 

@@ -26,7 +26,7 @@
 #include <thread>
 #include <vector>
 
-#include "beckon/audio.hpp"
+#include "beckon/audio/audio.hpp"
 #include "beckon/plugin.hpp"
 
 namespace {

@@ -6,10 +6,10 @@
 #include <optional>
 
 #include "beckon/plugin.hpp"
-#include "database.hpp"
-#include "recognizer.hpp"
-#include "segmenter.hpp"
-#include "skeleton_bridge.hpp"
+#include "beckon/gesture/database.hpp"
+#include "beckon/gesture/recognizer.hpp"
+#include "beckon/gesture/segmenter.hpp"
+#include "beckon/skeleton/bridge.hpp"
 
 #ifndef BECKON_GESTURE_DB_DIRS
 #error "BECKON_GESTURE_DB_DIRS must name the folders of the shipped template databases"
@@ -19,6 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace beckon::gesture;
+using namespace beckon::skeleton;
 
 constexpr const char* kShippedDatabase = "msr-action3d.json";
 

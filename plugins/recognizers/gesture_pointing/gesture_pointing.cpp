@@ -12,8 +12,8 @@
 #include <string_view>
 
 #include "beckon/plugin.hpp"
-#include "pointing.hpp"
-#include "skeleton_body.hpp"
+#include "beckon/pointing/pointing.hpp"
+#include "beckon/pointing/body.hpp"
 
 namespace {
 

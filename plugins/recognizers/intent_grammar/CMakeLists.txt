@@ -1,1 +1,1 @@
-beckon_add_plugin(intent_grammar SOURCES intent_grammar.cpp LIBRARIES beckon_grammar)
+beckon_add_plugin(intent_grammar SOURCES intent_grammar.cpp LIBRARIES beckon::grammar)

@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "beckon/grammar.hpp"
+#include "beckon/grammar/grammar.hpp"
 #include "beckon/plugin.hpp"
 
 namespace {

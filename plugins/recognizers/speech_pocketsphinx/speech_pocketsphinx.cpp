@@ -12,10 +12,10 @@
 #include <utility>
 #include <vector>
 
-#include "beckon/grammar.hpp"
+#include "beckon/grammar/grammar.hpp"
 #include "beckon/plugin.hpp"
-#include "recognizer.hpp"
-#include "stream.hpp"
+#include "beckon/speech/recognizer.hpp"
+#include "beckon/speech/stream.hpp"
 
 namespace {
 

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "alsa_capture.hpp"
-#include "beckon/audio.hpp"
+#include "beckon/audio/audio.hpp"
 #include "beckon/plugin.hpp"
 
 namespace {

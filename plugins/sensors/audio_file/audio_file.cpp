@@ -14,7 +14,7 @@
 #include <system_error>
 #include <vector>
 
-#include "beckon/audio.hpp"
+#include "beckon/audio/audio.hpp"
 #include "beckon/plugin.hpp"
 
 namespace {

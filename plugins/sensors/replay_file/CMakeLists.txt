@@ -1,1 +1,1 @@
-beckon_add_plugin(replay_file SOURCES replay_file.cpp)
+beckon_add_plugin(replay_file SOURCES replay_file.cpp LIBRARIES beckon::recording)

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "beckon/plugin.hpp"
-#include "beckon/recording.hpp"
+#include "beckon/recording/recording.hpp"
 
 namespace {
 

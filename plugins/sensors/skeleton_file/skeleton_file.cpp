@@ -7,14 +7,14 @@
 #include <optional>
 
 #include "beckon/plugin.hpp"
-#include "beckon/recording.hpp"
-#include "msr_action3d.hpp"
-#include "skeleton_bridge.hpp"
+#include "beckon/recording/recording.hpp"
+#include "beckon/skeleton/msr_action3d.hpp"
+#include "beckon/skeleton/bridge.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using namespace beckon::gesture;
+using namespace beckon::skeleton;
 
 struct Clip {
   fs::path file;

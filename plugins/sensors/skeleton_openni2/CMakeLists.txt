@@ -2,4 +2,4 @@
 # few functions it calls itself (skeleton_openni2.cpp), so building it needs neither library:
 # NiTE2 is proprietary and not packaged, OpenNI2 is not a build dependency of beckon.
 beckon_add_plugin(skeleton_openni2 SOURCES skeleton_openni2.cpp
-  LIBRARIES Threads::Threads ${CMAKE_DL_LIBS})
+  LIBRARIES beckon::skeleton Threads::Threads ${CMAKE_DL_LIBS})

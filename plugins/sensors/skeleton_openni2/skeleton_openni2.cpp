@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "beckon/plugin.hpp"
-#include "beckon/skeleton.hpp"
+#include "beckon/skeleton/joints.hpp"
 
 namespace {
 

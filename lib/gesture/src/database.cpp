@@ -1,0 +1,200 @@
+#include "beckon/gesture/database.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "beckon/json.hpp"
+
+namespace beckon::gesture {
+using namespace skeleton;  // frames and joints
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr std::pair<FeatureSet, const char*> kSets[] = {
+    {FeatureSet::hands, "hands"}, {FeatureSet::hands_elbows, "hands-elbows"}, {FeatureSet::arms, "arms"},
+    {FeatureSet::body, "body"}};
+constexpr std::pair<MsrJoint, const char*> kOrigins[] = {
+    {spine, "spine"}, {shoulder_center, "shoulder-centre"}, {hip_center, "hip-centre"}, {head, "head"}};
+
+// Shortest text that reads back as the same float, so a saved database loads bit-identically.
+void append_float(std::string& out, float v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+}  // namespace
+
+std::string feature_set_name(FeatureSet set) {
+  for (const auto& [s, name] : kSets)
+    if (s == set) return name;
+  return "?";
+}
+
+std::string joint_name(MsrJoint joint) {
+  for (const auto& [j, name] : kOrigins)
+    if (j == joint) return name;
+  return "?";
+}
+
+FeatureSet parse_feature_set(const std::string& name) {
+  for (const auto& [s, n] : kSets)
+    if (name == n) return s;
+  throw std::invalid_argument("feature set must be hands, hands-elbows, arms or body, not '" + name + "'");
+}
+
+MsrJoint parse_origin(const std::string& name) {
+  for (const auto& [j, n] : kOrigins)
+    if (name == n) return j;
+  throw std::invalid_argument("origin must be spine, shoulder-centre, hip-centre or head, not '" + name + "'");
+}
+
+void save_database(const TemplateDatabase& db, const fs::path& path) {
+  Json features = Json::object();
+  features["set"] = Json(feature_set_name(db.features.set));
+  features["origin"] = Json(joint_name(db.features.origin));
+  features["follow_origin"] = Json(db.features.follow_origin);
+  features["leg_weight"] = Json(static_cast<double>(db.features.leg_weight));
+  features["min_confidence"] = Json(static_cast<double>(db.features.min_confidence));
+  features["velocity_weight"] = Json(static_cast<double>(db.features.velocity_weight));
+  features["center"] = Json(db.features.center);
+  // Header through Json; the frames are written by hand, as shortest floats, one template per
+  // line, so the file stays small and diff-able.
+  std::string out = "{\"format\":";
+  out += Json(kDatabaseFormat).dump();
+  out += ",\"version\":" + std::to_string(kDatabaseVersion);
+  out += ",\"created_by\":" + Json(db.created_by).dump();
+  out += ",\"features\":" + features.dump();
+  out += ",\"reject_distance\":" + Json(db.reject_distance).dump();
+  out += ",\"templates\":[\n";
+  for (std::size_t t = 0; t < db.templates.size(); ++t) {
+    const Template& tp = db.templates[t];
+    const TemplateInfo info = t < db.info.size() ? db.info[t] : TemplateInfo{};
+    out += "{\"label\":" + Json(tp.label).dump() + ",\"source\":" + Json(info.source).dump() +
+           ",\"subject\":" + std::to_string(info.subject) + ",\"dims\":" + std::to_string(tp.sequence.dims()) +
+           ",\"frames\":" + std::to_string(tp.sequence.length()) + ",\"values\":[";
+    const auto& v = tp.sequence.values();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i) out += ',';
+      append_float(out, v[i]);
+    }
+    out += t + 1 < db.templates.size() ? "]},\n" : "]}\n";
+  }
+  out += "]}\n";
+
+  const fs::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw DatabaseError(tmp.string() + ": cannot write");
+    f << out;
+    f.flush();
+    if (!f) throw DatabaseError(tmp.string() + ": write failed (disk full?)");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw DatabaseError(path.string() + ": cannot replace: " + ec.message());
+  }
+}
+
+TemplateDatabase load_database(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw DatabaseError(path.string() + ": cannot read the gesture database");
+  std::stringstream buffer;
+  buffer << f.rdbuf();
+  const std::string where = path.string() + ": ";
+  Json doc;
+  try {
+    doc = Json::parse(buffer.str());
+  } catch (const JsonError& e) {
+    throw DatabaseError(where + "not a gesture database (JSON: " + e.what() + ")");
+  }
+  try {
+    const Json* format = doc.is_object() ? doc.find("format") : nullptr;
+    if (!format || !format->is_string() || format->as_string() != kDatabaseFormat)
+      throw DatabaseError(where + "not a gesture database (\"format\" must be \"" + kDatabaseFormat + "\")");
+    const std::int64_t version = doc.at("version").as_int();
+    if (version != kDatabaseVersion)
+      throw DatabaseError(where + "database version " + std::to_string(version) + "; this beckon reads version " +
+                          std::to_string(kDatabaseVersion) + " (train it again)");
+    TemplateDatabase db;
+    if (const Json* c = doc.find("created_by"); c && c->is_string()) db.created_by = c->as_string();
+    const Json& features = doc.at("features");
+    db.features.set = parse_feature_set(features.at("set").as_string());
+    db.features.origin = parse_origin(features.at("origin").as_string());
+    db.features.follow_origin = features.at("follow_origin").as_bool();
+    db.features.leg_weight = static_cast<float>(features.at("leg_weight").as_double());
+    db.features.min_confidence = static_cast<float>(features.at("min_confidence").as_double());
+    db.features.velocity_weight = static_cast<float>(features.at("velocity_weight").as_double());
+    db.features.center = features.at("center").as_bool();
+    db.reject_distance = doc.at("reject_distance").as_double();
+    if (!(db.reject_distance >= 0) || !std::isfinite(db.reject_distance))
+      throw DatabaseError(where + "reject_distance must be a finite number >= 0");
+    std::size_t index = 0;
+    std::size_t dims = 0;
+    for (const Json& t : doc.at("templates").as_array()) {
+      const std::string at = where + "template " + std::to_string(index++) + ": ";
+      const std::string label = t.at("label").as_string();
+      if (label.empty()) throw DatabaseError(at + "empty label");
+      const auto d = static_cast<std::size_t>(t.at("dims").as_int());
+      const auto frames = static_cast<std::size_t>(t.at("frames").as_int());
+      const JsonArray& values = t.at("values").as_array();
+      if (d == 0 || frames == 0 || values.size() != d * frames)
+        throw DatabaseError(at + "has " + std::to_string(values.size()) + " values, not dims x frames = " +
+                            std::to_string(d) + " x " + std::to_string(frames));
+      if (dims != 0 && d != dims)
+        throw DatabaseError(at + std::to_string(d) + " dims where the others have " + std::to_string(dims));
+      dims = d;
+      std::vector<float> v;
+      v.reserve(values.size());
+      for (const Json& x : values) v.push_back(static_cast<float>(x.as_double()));
+      try {
+        db.templates.push_back({label, Sequence(d, std::move(v))});
+      } catch (const DtwError& e) {
+        throw DatabaseError(at + e.what());
+      }
+      TemplateInfo info;
+      if (const Json* s = t.find("source"); s && s->is_string()) info.source = s->as_string();
+      if (const Json* s = t.find("subject"); s && s->is_integer()) info.subject = static_cast<int>(s->as_int());
+      db.info.push_back(std::move(info));
+    }
+    if (db.templates.empty()) throw DatabaseError(where + "holds no templates");
+    return db;
+  } catch (const JsonError& e) {
+    throw DatabaseError(where + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw DatabaseError(where + e.what());
+  }
+}
+
+double suggested_reject_distance(const std::vector<Template>& templates, const DtwOptions& dtw_options,
+                                 double quantile, double margin) {
+  return suggested_reject_distance(templates, {}, dtw_options, quantile, margin);
+}
+
+double suggested_reject_distance(const std::vector<Template>& templates, const std::vector<int>& subjects,
+                                 const DtwOptions& dtw_options, double quantile, double margin) {
+  const bool by_subject = subjects.size() == templates.size() &&
+                          std::any_of(subjects.begin(), subjects.end(), [&](int s) { return s != subjects.front(); }) &&
+                          std::none_of(subjects.begin(), subjects.end(), [](int s) { return s == 0; });
+  std::vector<double> nearest_same;
+  for (std::size_t i = 0; i < templates.size(); ++i) {
+    double best = kInfinity;
+    for (std::size_t j = 0; j < templates.size(); ++j)
+      if (j != i && templates[j].label == templates[i].label && (!by_subject || subjects[j] != subjects[i]))
+        best = std::min(best, dtw_bounded(templates[i].sequence, templates[j].sequence, dtw_options, best));
+    if (std::isfinite(best)) nearest_same.push_back(best);
+  }
+  if (nearest_same.size() < 2) return 0;
+  std::sort(nearest_same.begin(), nearest_same.end());
+  const auto k = static_cast<std::size_t>(std::ceil(quantile * static_cast<double>(nearest_same.size() - 1)));
+  return nearest_same[std::min(k, nearest_same.size() - 1)] * margin;
+}
+
+}  // namespace beckon::gesture

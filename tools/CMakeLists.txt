@@ -1,0 +1,16 @@
+# beckon-<verb> programs: `beckon VERB ...` runs beckon-VERB from next to itself or from
+# libexec/beckon (docs/architecture.md), so a third party adds a verb by installing a program.
+# beckon_tool(NAME SOURCES src... [LIBRARIES lib...])
+function(beckon_tool name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBRARIES})
+  target_compile_options(${name} PRIVATE ${BECKON_WARNINGS})
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+add_subdirectory(grammar)
+add_subdirectory(gesture)
+add_subdirectory(scenario)
+add_subdirectory(plot)
+add_subdirectory(eval)
