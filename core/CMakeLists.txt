@@ -8,7 +8,7 @@ add_library(beckon_host SHARED
   src/runtime.cpp)
 add_library(beckon::host ALIAS beckon_host)
 target_include_directories(beckon_host PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(beckon_host PUBLIC beckon_sdk PRIVATE beckon::recording yaml-cpp ${CMAKE_DL_LIBS} Threads::Threads)
+target_link_libraries(beckon_host PUBLIC beckon_sdk beckon::text PRIVATE beckon::recording yaml-cpp ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_options(beckon_host PRIVATE ${BECKON_WARNINGS})
 target_compile_definitions(beckon_host PRIVATE
   BECKON_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${BECKON_PLUGIN_SUBDIR}")

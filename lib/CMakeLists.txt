@@ -41,6 +41,9 @@ function(beckon_library name)
 endfunction()
 
 # In dependency order.
+add_subdirectory(text)
+add_subdirectory(files)
+add_subdirectory(geometry)
 add_subdirectory(cli)
 add_subdirectory(grammar)
 add_subdirectory(recording)

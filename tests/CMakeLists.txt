@@ -2,5 +2,6 @@
 # Every DDS test keeps its traffic on loopback.
 set(BECKON_TEST_ENV "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/tools/cyclonedds-loopback.xml")
 add_subdirectory(plugins)
+add_subdirectory(lib)
 add_subdirectory(unit)
 add_subdirectory(integration)

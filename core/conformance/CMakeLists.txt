@@ -7,7 +7,7 @@ add_library(beckon::conformance ALIAS beckon_conformance)
 target_include_directories(beckon_conformance PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(beckon_conformance PRIVATE beckon_host)
+target_link_libraries(beckon_conformance PRIVATE beckon_host beckon::files)
 target_compile_features(beckon_conformance PUBLIC cxx_std_20)
 target_compile_options(beckon_conformance PRIVATE ${BECKON_WARNINGS})
 set_target_properties(beckon_conformance PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 1 EXPORT_NAME conformance)

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "beckon/files/files.hpp"
 #include "beckon/host/config.hpp"
 #include "beckon/host/registry.hpp"
 #include "beckon/host/runtime.hpp"
@@ -29,23 +30,10 @@ constexpr const char* kInstance = "under_test";
 // Checks run isolated (Runtime::Options::isolated), so the domain id only has to be valid.
 int check_domain() { return 230; }
 
-class TempDir {
+// Each check writes its configs into a fresh folder.
+class TempDir : public files::TempDir {
  public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("beckon-check-" + std::to_string(getpid()) + "-" + std::to_string(counter_++));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  static inline int counter_ = 0;
+  TempDir() : files::TempDir("beckon-check") {}
 };
 
 // YAML for a JSON value (JSON is YAML, strings quoted so they stay strings).

@@ -1,5 +1,7 @@
 #include "beckon/host/config.hpp"
 
+#include "beckon/text/format.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -11,25 +13,6 @@
 
 namespace beckon::host {
 namespace fs = std::filesystem;
-
-std::string Diagnostic::str() const {
-  std::ostringstream s;
-  s << file;
-  if (line > 0) s << ":" << line << ":" << column;
-  s << ": error: " << message;
-  return s.str();
-}
-
-namespace {
-std::string join_diagnostics(const std::vector<Diagnostic>& diags) {
-  std::string out;
-  for (const Diagnostic& d : diags) out += d.str() + "\n";
-  return out;
-}
-}  // namespace
-
-ConfigError::ConfigError(std::vector<Diagnostic> diagnostics)
-    : std::runtime_error(join_diagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
 
 namespace {
 
@@ -71,7 +54,7 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
   std::string best;
   std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
   for (const std::string& c : candidates) {
-    const std::size_t d = edit_distance(word, c);
+    const std::size_t d = text::edit_distance(word, c);
     if (d < best_distance) {
       best_distance = d;
       best = c;

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "beckon/text/format.hpp"
+
 #ifndef BECKON_INSTALL_PLUGIN_DIR
 #define BECKON_INSTALL_PLUGIN_DIR "/usr/local/lib/beckon/plugins"
 #endif
@@ -144,31 +146,10 @@ std::string Registry::conflict(const std::string& type_name) const {
   return it == conflicts_.end() ? std::string() : it->second;
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0u : 1u)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 std::vector<std::string> Registry::nearest(const std::string& name, std::size_t count) const {
-  std::vector<std::pair<std::size_t, std::string>> scored;
-  for (const auto& [type_name, unused] : types_) {
-    (void)unused;
-    scored.emplace_back(edit_distance(name, type_name), type_name);
-  }
-  std::sort(scored.begin(), scored.end());
-  std::vector<std::string> out;
-  for (const auto& [dist, n] : scored) {
-    if (out.size() >= count || dist > std::max<std::size_t>(3, name.size() / 2)) break;
-    out.push_back(n);
-  }
-  return out;
+  std::vector<std::string> names;
+  for (const auto& [type_name, unused] : types_) names.push_back(type_name);
+  return text::nearest(name, names, count);
 }
 
 }  // namespace beckon::host

@@ -1,6 +1,7 @@
 # beckon::grammar: JSGF grammars, parsed, matched with tags, slots and numbers, and expanded.
 # Pure C++20; installed for third-party plugins.
-beckon_library(grammar SHARED INSTALL SOURCES src/parse.cpp src/match.cpp src/numbers.cpp src/export.cpp)
+beckon_library(grammar SHARED INSTALL SOURCES src/parse.cpp src/match.cpp src/numbers.cpp src/export.cpp
+  PUBLIC beckon::text)
 # The shipped grammars (numbers.gram, ...) are an import fallback: installed tree first, then
 # the source tree for builds that are not installed.
 target_compile_definitions(beckon_grammar PRIVATE

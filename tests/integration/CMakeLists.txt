@@ -17,7 +17,7 @@ add_executable(beckon_integration_tests
 target_include_directories(beckon_integration_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/sdk/include)  # beckon/json.hpp only (header-only); nothing of beckon is linked
-target_link_libraries(beckon_integration_tests PRIVATE GTest::gtest GTest::gtest_main Threads::Threads)
+target_link_libraries(beckon_integration_tests PRIVATE beckon::files GTest::gtest GTest::gtest_main Threads::Threads)
 target_compile_options(beckon_integration_tests PRIVATE ${BECKON_WARNINGS})
 target_compile_definitions(beckon_integration_tests PRIVATE
   BECKON_EXE="$<TARGET_FILE:beckon>"

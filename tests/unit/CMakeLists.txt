@@ -5,7 +5,7 @@ set(BECKON_UNIT_TESTS)
 
 function(beckon_unit_test name domain)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE beckon_host GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS} Threads::Threads)
+  target_link_libraries(${name} PRIVATE beckon_host beckon::files GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS} Threads::Threads)
   target_compile_options(${name} PRIVATE ${BECKON_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}"
@@ -24,7 +24,7 @@ endfunction()
 function(beckon_library_test name source)
   add_executable(${name} ${source})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARGN} beckon::files GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${BECKON_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -111,7 +111,7 @@ add_dependencies(unit_turtlebot turtlebot diffdrive_sim intent_keywords)
 # code, verdicts on bus logs (no DDS entities).
 beckon_library_test(unit_scenario test_scenario.cpp beckon_scenario beckon::gesture beckon::pointing beckon::audio beckon_host)
 # fusion.interpreter's map of known rooms (no DDS).
-beckon_library_test(unit_rooms test_rooms.cpp interpreter_rooms beckon_host)
+beckon_library_test(unit_rooms test_rooms.cpp interpreter_core beckon_host)
 # backend.navigation_sim's core: occupancy maps and paths (no DDS).
 beckon_library_test(unit_occupancy test_occupancy.cpp beckon::nav beckon_host)
 # fusion.interpreter's decisions on sentences of scitos.gram (no DDS).

@@ -42,7 +42,7 @@ namespace {
 namespace audio = beckon::audio;
 using doa::Point;
 
-constexpr double kPi = doa::Estimator::kPi;
+constexpr double kPi = geometry::kPi;
 constexpr double kSpeedOfSound = 343.0;
 constexpr std::uint32_t kRate = 16000;
 constexpr double kNoNoise = std::numeric_limits<double>::infinity();

@@ -26,8 +26,8 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::int64_t kFrameNs = 33'333'333;  // 30 frames a second
 
-double deg(double rad) { return pt::rad_to_deg(rad); }
-double rad(double d) { return pt::deg_to_rad(d); }
+double deg(double rad) { return geometry::degrees(rad); }
+double rad(double d) { return geometry::radians(d); }
 
 // Where a body stands in the sensor frame and which way it faces (rad from +x, counter-clockwise).
 struct Placement {

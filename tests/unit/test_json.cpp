@@ -363,32 +363,6 @@ TEST(Codec, SampleHelpers) {
   EXPECT_EQ(intent->action, nullptr);
 }
 
-// The planar pose helpers of msgs.hpp: yaw from any non-zero quaternion, poses only in the frame
-// asked for.
-TEST(Msgs, PlanarPoseFromOdometry) {
-  Sample<nav_msgs_msg_dds__Odometry_> o;
-  set_stamp(o->header_, 0, "map");
-  o->pose_.pose_.position_.x_ = 2;
-  o->pose_.pose_.position_.y_ = -1;
-  o->pose_.pose_.orientation_ = yaw_quaternion(2.5);
-  std::string why;
-  auto pose = planar_pose(*o, "map", &why);
-  ASSERT_TRUE(pose) << why;
-  EXPECT_DOUBLE_EQ(pose->x, 2);
-  EXPECT_NEAR(pose->yaw, 2.5, 1e-12);
-  o->pose_.pose_.orientation_.z_ *= 3;  // not unit: the same yaw
-  o->pose_.pose_.orientation_.w_ *= 3;
-  EXPECT_NEAR(planar_pose(*o, "map")->yaw, 2.5, 1e-12);
-  EXPECT_FALSE(planar_pose(*o, "odom", &why));
-  EXPECT_EQ(why, "frame 'map' is not 'odom'");
-  o->pose_.pose_.orientation_ = {};
-  EXPECT_FALSE(planar_pose(*o, "map", &why));
-  EXPECT_EQ(why, "non-finite pose or zero quaternion");
-  o->pose_.pose_.orientation_.w_ = 1;
-  o->pose_.pose_.position_.x_ = std::nan("");
-  EXPECT_FALSE(planar_pose(*o, "map"));
-}
-
 }  // namespace
 }  // namespace beckon::test
 

@@ -115,7 +115,7 @@ TEST(ScenarioTracks, PointingsAreMeasuredAtTheirAngleByGesturePointing) {
       found = tracker.update(pointing::body_of(*msg)).pointing;
     }
     ASSERT_TRUE(found) << angle;
-    EXPECT_NEAR(pointing::rad_to_deg(found->angle), angle, 1.0);
+    EXPECT_NEAR(geometry::degrees(found->angle), angle, 1.0);
     EXPECT_EQ(found->side, angle < 0 ? pointing::Side::right : pointing::Side::left);
   }
 }

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "beckon/files/files.hpp"
 #include "beckon/host/config.hpp"
 #include "beckon/host/registry.hpp"
 #include "beckon/msgs.hpp"
@@ -34,32 +35,9 @@ inline fs::path plugin_file(const std::string& stem) {
 }
 
 // A fresh directory under the system temp dir, removed with everything in it.
-class TempDir {
+class TempDir : public files::TempDir {
  public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() /
-            ("beckon-unit-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path file = path_ / name;
-    fs::create_directories(file.parent_path());
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out << text;
-    return file;
-  }
-
- private:
-  fs::path path_;
+  TempDir() : files::TempDir("beckon-unit") {}
 };
 
 // Polls pred until it holds or the timeout passes; returns its last value. Generous timeouts

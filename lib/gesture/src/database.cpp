@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
+#include "beckon/files/files.hpp"
 #include "beckon/json.hpp"
 
 namespace beckon::gesture {
@@ -87,19 +87,10 @@ void save_database(const TemplateDatabase& db, const fs::path& path) {
   }
   out += "]}\n";
 
-  const fs::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw DatabaseError(tmp.string() + ": cannot write");
-    f << out;
-    f.flush();
-    if (!f) throw DatabaseError(tmp.string() + ": write failed (disk full?)");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw DatabaseError(path.string() + ": cannot replace: " + ec.message());
+  try {
+    files::write_atomically(path, out);
+  } catch (const files::FileError& e) {
+    throw DatabaseError(e.what());
   }
 }
 

@@ -104,12 +104,6 @@ class Writer {
 
 }  // namespace
 
-std::string GrammarError::summary() const {
-  std::string text;
-  for (const GrammarDiagnostic& d : diagnostics_) text += (text.empty() ? "" : "; ") + d.str();
-  return text.empty() ? std::string(what()) : text;
-}
-
 std::filesystem::path grammar_file_or_shipped(const std::string& configured, const std::string& shipped_name) {
   if (!configured.empty()) return configured;
   const std::filesystem::path shipped = shipped_grammar_dir();

@@ -19,25 +19,6 @@
 namespace beckon::grammar {
 namespace fs = std::filesystem;
 
-std::string GrammarDiagnostic::str() const {
-  std::ostringstream s;
-  s << file;
-  if (line > 0) s << ":" << line << ":" << column;
-  s << ": error: " << message;
-  return s.str();
-}
-
-namespace {
-std::string join_diagnostics(const std::vector<GrammarDiagnostic>& diagnostics) {
-  std::string out;
-  for (const GrammarDiagnostic& d : diagnostics) out += d.str() + "\n";
-  return out;
-}
-}  // namespace
-
-GrammarError::GrammarError(std::vector<GrammarDiagnostic> diagnostics)
-    : std::runtime_error(join_diagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
-
 std::string format_number(double value) {
   char buffer[64];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed);

@@ -176,10 +176,10 @@ ArmPose measure_arm(const Arm& arm, const Options& options) {
   const Vec3 angle_vector = options.vector == AngleVector::shoulder_hand ? to_hand : hand - elbow;
   const std::optional<double> angle = ground_angle(angle_vector);
   pose.angle = angle.value_or(0.0);
-  const double min_raise = deg_to_rad(options.min_raise_deg);
+  const double min_raise = geometry::radians(options.min_raise_deg);
   // Hanging arms rest; an arm straight up is a raised hand, not a direction on the ground.
   pose.pointing = angle.has_value() && pose.extension >= options.min_extension &&
-                  pose.raise >= min_raise && pose.raise <= kPi - min_raise;
+                  pose.raise >= min_raise && pose.raise <= geometry::kPi - min_raise;
   return pose;
 }
 
@@ -216,7 +216,7 @@ FrameAnalysis analyse(const Body& body, const Options& options) {
 
 Tracker::Tracker(const Options& options) : options_(options) {
   validate(options_);
-  cos_steady_ = std::cos(deg_to_rad(options_.steady_angle_deg));
+  cos_steady_ = std::cos(geometry::radians(options_.steady_angle_deg));
   hold_ns_ = std::llround(options_.hold_time_s * 1e9);
   max_gap_ns_ = std::llround(options_.max_gap_s * 1e9);
 }
@@ -259,7 +259,7 @@ Pointing Tracker::summarise(std::int64_t t) const {
   // Spread of the rays about their mean: for small angles the mean resultant length R of unit
   // vectors is 1 - sigma^2 / 2 (sigma = rms angle from the mean direction, rad).
   const double spread = std::sqrt(std::max(0.0, 2.0 * (1.0 - resultant / n)));
-  p.steadiness = std::clamp(1.0 - spread / deg_to_rad(options_.steady_angle_deg), 0.0, 1.0);
+  p.steadiness = std::clamp(1.0 - spread / geometry::radians(options_.steady_angle_deg), 0.0, 1.0);
   p.joint_confidence = std::clamp(hold_.confidence_sum / n, 0.0, 1.0);
   p.straightness = std::clamp(hold_.extension_sum / n, 0.0, 1.0);
   p.confidence = p.joint_confidence * p.straightness * p.steadiness;

@@ -13,33 +13,19 @@
 #include <string_view>
 #include <utility>
 
+#include "beckon/geometry/angles.hpp"
+#include "beckon/geometry/ros.hpp"
+#include "beckon/nav/motion.hpp"
 #include "beckon/plugin.hpp"
+#include "beckon/text/format.hpp"
 
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kGoalTolerance = 1e-9;  // m or rad left that counts as arrived
 
-double degrees(double rad) { return rad * 180.0 / std::numbers::pi; }
-double radians(double deg) { return deg * std::numbers::pi / 180.0; }
-double normalized_angle(double rad) { return std::remainder(rad, kTwoPi); }  // [-pi, pi]
-
-// Move current towards target by at most max_step.
-double approach(double current, double target, double max_step) {
-  return current + std::clamp(target - current, -max_step, max_step);
-}
-
-// The fastest speed v for the next step of dt such that moving at v and then braking at accel,
-// one step at a time (v - a*dt, v - 2*a*dt, ... > 0), covers at most remaining. With
-// v = (k + f)*a*dt that distance is a*dt^2*(k + 1)*(k/2 + f), so k and f follow in closed form.
-// (The continuous sqrt(2*a*d) would need harder braking than accel in the last steps.)
-double braking_speed(double remaining, double accel, double dt) {
-  if (remaining <= 0) return 0;
-  const double steps = remaining / (accel * dt * dt);  // remaining in units of a*dt^2
-  const double k = std::floor((std::sqrt(8 * steps + 1) - 1) / 2);
-  const double f = std::clamp(steps / (k + 1) - k / 2, 0.0, 1.0);
-  return (k + f) * accel * dt;
-}
+using beckon::geometry::degrees;
+using beckon::geometry::radians;
+using beckon::text::fixed;
 
 // "1.5" -> 1.5; nothing for text that is not a finite number >= 0.
 std::optional<double> non_negative_number(std::string_view text) {
@@ -49,21 +35,6 @@ std::optional<double> non_negative_number(std::string_view text) {
     return std::nullopt;
   return value;
 }
-
-// Fixed decimals without "-0.000".
-std::string fixed(double value, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
-  std::string text = buf;
-  if (text.front() == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
-  return text;
-}
-
-struct Pose {
-  double x = 0;    // m
-  double y = 0;    // m
-  double yaw = 0;  // rad, [-pi, pi]
-};
 
 // A motion that ends by itself once its distance or angle is covered.
 struct Goal {
@@ -274,14 +245,14 @@ class DiffDriveSim : public beckon::Plugin {
     } else if (mode_ == Mode::goal) {
       const double remaining = goal_->amount - goal_->covered;
       if (goal_->turn)
-        target_angular = goal_->direction * std::min(turn_speed_, braking_speed(remaining, angular_accel_, period_s_));
+        target_angular = goal_->direction * std::min(turn_speed_, beckon::nav::braking_speed(remaining, angular_accel_, period_s_));
       else
-        target_linear = goal_->direction * std::min(speed_, braking_speed(remaining, linear_accel_, period_s_));
+        target_linear = goal_->direction * std::min(speed_, beckon::nav::braking_speed(remaining, linear_accel_, period_s_));
     }
     const bool was_moving = linear_ != 0 || angular_ != 0;
     const double previous = goal_ && goal_->turn ? angular_ : linear_;
-    linear_ = approach(linear_, target_linear, linear_accel_ * dt);
-    angular_ = approach(angular_, target_angular, angular_accel_ * dt);
+    linear_ = beckon::nav::ramp(linear_, target_linear, linear_accel_ * dt);
+    angular_ = beckon::nav::ramp(angular_, target_angular, angular_accel_ * dt);
 
     bool arrived = false;
     if (mode_ == Mode::goal) {
@@ -302,7 +273,7 @@ class DiffDriveSim : public beckon::Plugin {
       }
       goal_->covered += goal_->direction * velocity * dt;
     }
-    integrate(dt);
+    pose_ = beckon::nav::drive(pose_, linear_, angular_, dt);
     publish_odometry();
 
     const bool moving = linear_ != 0 || angular_ != 0;
@@ -323,20 +294,6 @@ class DiffDriveSim : public beckon::Plugin {
     }
   }
 
-  // Unicycle model on the exact arc of constant (v, w) over dt.
-  void integrate(double dt) {
-    const double turned = angular_ * dt;
-    if (std::fabs(turned) < 1e-12) {
-      pose_.x += linear_ * dt * std::cos(pose_.yaw);
-      pose_.y += linear_ * dt * std::sin(pose_.yaw);
-    } else {
-      const double radius = linear_ / angular_;
-      pose_.x += radius * (std::sin(pose_.yaw + turned) - std::sin(pose_.yaw));
-      pose_.y -= radius * (std::cos(pose_.yaw + turned) - std::cos(pose_.yaw));
-    }
-    pose_.yaw = normalized_angle(pose_.yaw + turned);
-  }
-
   void publish_odometry() {
     const std::int64_t now = now_ns();
     beckon::Sample<nav_msgs_msg_dds__Odometry_> odom;
@@ -344,8 +301,7 @@ class DiffDriveSim : public beckon::Plugin {
     beckon::assign(odom->child_frame_id_, child_frame_id_);
     odom->pose_.pose_.position_.x_ = pose_.x;
     odom->pose_.pose_.position_.y_ = pose_.y;
-    odom->pose_.pose_.orientation_.z_ = std::sin(pose_.yaw / 2);  // rotation about z only
-    odom->pose_.pose_.orientation_.w_ = std::cos(pose_.yaw / 2);
+    odom->pose_.pose_.orientation_ = beckon::geometry::yaw_quaternion(pose_.yaw);
     odom->twist_.twist_.linear_.x_ = linear_;
     odom->twist_.twist_.angular_.z_ = angular_;
     odom_.publish(*odom);
@@ -374,7 +330,7 @@ class DiffDriveSim : public beckon::Plugin {
   std::string child_frame_id_;
 
   // Simulation state.
-  Pose pose_;
+  beckon::geometry::Pose2D pose_;  // yaw in [-pi, pi]
   double linear_ = 0;   // m/s, current
   double angular_ = 0;  // rad/s, current
   double speed_ = 0;       // intent motion speeds, changed by slower/faster

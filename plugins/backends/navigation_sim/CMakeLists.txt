@@ -1,3 +1,3 @@
 # backend.navigation_sim: a robot with a navigation stack, simulated on an occupancy map
-# (beckon::nav: map_server maps and A* paths).
-beckon_add_plugin(navigation_sim SOURCES navigation_sim.cpp LIBRARIES beckon::nav)
+# (beckon::nav: map_server maps, A* paths and unicycle kinematics).
+beckon_add_plugin(navigation_sim SOURCES navigation_sim.cpp LIBRARIES beckon::nav beckon::text)

@@ -17,34 +17,22 @@
 #include <utility>
 #include <vector>
 
+#include "beckon/geometry/ros.hpp"
+#include "beckon/nav/motion.hpp"
 #include "beckon/plugin.hpp"
+#include "beckon/text/format.hpp"
 #include "beckon/nav/occupancy.hpp"
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kHeadingGain = 2.5;  // rad/s of turn per rad of heading error while driving a path
 constexpr double kTurnInPlace = 0.6;  // rad: a corner sharper than this is turned on the spot
 constexpr double kCornerReach = 0.15;  // m: an intermediate waypoint this close is passed
 
-double wrap(double rad) { return std::remainder(rad, 2 * kPi); }
-double approach(double current, double target, double step) {
-  return current + std::clamp(target - current, -step, step);
-}
-std::string fixed(double value, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
-  return buf;
-}
-
-struct Pose {
-  double x = 0, y = 0, yaw = 0;
-};
-
-// The fastest speed that can still brake to zero within `remaining` at `accel`.
-double braking(double remaining, double accel) {
-  return std::sqrt(2 * accel * std::max(remaining, 0.0));
-}
+using beckon::geometry::Pose2D;
+using beckon::geometry::wrap_radians;
+using beckon::nav::stopping_speed;
+using beckon::text::fixed;
 
 }  // namespace
 
@@ -135,7 +123,7 @@ class NavigationSim : public beckon::Plugin {
     if (start.size() != 3 ||
         !std::all_of(start.begin(), start.end(), [](double v) { return std::isfinite(v); }))
       throw beckon::Refused("start must be [x, y, yaw_deg] with finite numbers");
-    pose_ = {start[0], start[1], wrap(start[2] * kPi / 180)};
+    pose_ = {start[0], start[1], wrap_radians(beckon::geometry::radians(start[2]))};
     const std::string map_file = param<std::string>("map");
     if (map_file.empty()) {
       constexpr int kCells = 400;  // 20 m at 5 cm
@@ -208,7 +196,7 @@ class NavigationSim : public beckon::Plugin {
       reject("goal_pose", "frame '" + beckon::printable(frame, 40) + "' is not " + frame_id_);
       return;
     }
-    const double yaw = beckon::yaw_of(g.pose_.orientation_);
+    const double yaw = beckon::geometry::yaw_of(g.pose_.orientation_);
     if (!std::isfinite(yaw)) {
       reject("goal_pose", "zero quaternion");
       return;
@@ -216,7 +204,7 @@ class NavigationSim : public beckon::Plugin {
     const beckon::nav::Point goal{g.pose_.position_.x_, g.pose_.position_.y_};
     twist_.reset();  // a goal pre-empts direct driving
     if (std::hypot(goal.x - pose_.x, goal.y - pose_.y) <= reached_xy_ &&
-        std::fabs(wrap(yaw - pose_.yaw)) <= reached_yaw_) {
+        std::fabs(wrap_radians(yaw - pose_.yaw)) <= reached_yaw_) {
       if (route_) log_info("path cancelled: the new goal is where the robot stands");
       route_.reset();
       return;
@@ -261,8 +249,8 @@ class NavigationSim : public beckon::Plugin {
     } else {
       twist_.reset();
     }
-    linear_ = std::clamp(approach(linear_, v, linear_accel_ * dt), -max_linear_, max_linear_);
-    angular_ = std::clamp(approach(angular_, w, angular_accel_ * dt), -max_angular_, max_angular_);
+    linear_ = std::clamp(beckon::nav::ramp(linear_, v, linear_accel_ * dt), -max_linear_, max_linear_);
+    angular_ = std::clamp(beckon::nav::ramp(angular_, w, angular_accel_ * dt), -max_angular_, max_angular_);
     integrate(dt, now);
     if (bumper_ && now - last_contact_ns_ > bumper_release_ns_) {
       bumper_ = false;
@@ -289,26 +277,26 @@ class NavigationSim : public beckon::Plugin {
         for (std::size_t i = r.next + 1; i < r.waypoints.size(); ++i)
           remaining += std::hypot(r.waypoints[i].x - r.waypoints[i - 1].x,
                                   r.waypoints[i].y - r.waypoints[i - 1].y);
-        const double error = wrap(std::atan2(target.y - pose_.y, target.x - pose_.x) - pose_.yaw);
+        const double error = wrap_radians(std::atan2(target.y - pose_.y, target.x - pose_.x) - pose_.yaw);
         const double w = std::clamp(kHeadingGain * error, -turn_speed_, turn_speed_);
         if (std::fabs(error) > kTurnInPlace)
-          return {0, std::copysign(std::min(turn_speed_, braking(std::fabs(error), angular_accel_)),
+          return {0, std::copysign(std::min(turn_speed_, stopping_speed(std::fabs(error), angular_accel_)),
                                    error)};
         // Slower through bends: the speed falls off with the heading error.
-        const double v = std::min({speed_, braking(remaining - goal_tolerance_ / 2, linear_accel_),
+        const double v = std::min({speed_, stopping_speed(remaining - goal_tolerance_ / 2, linear_accel_),
                                    speed_ * std::cos(error)});
         return {std::max(v, 0.02), w};
       }
     }
-    const double error = wrap(r.goal_yaw - pose_.yaw);
+    const double error = wrap_radians(r.goal_yaw - pose_.yaw);
     if (std::fabs(error) <= yaw_tolerance_) {
       log_info("goal reached: x=", fixed(pose_.x, 2), " y=", fixed(pose_.y, 2),
-               " yaw=", fixed(pose_.yaw * 180 / kPi, 0), "deg");
+               " yaw=", fixed(beckon::geometry::degrees(pose_.yaw), 0), "deg");
       route_.reset();
       return {0, 0};
     }
     return {0, std::copysign(
-                   std::min(turn_speed_, std::max(0.1, braking(std::fabs(error), angular_accel_))),
+                   std::min(turn_speed_, std::max(0.1, stopping_speed(std::fabs(error), angular_accel_))),
                    error)};
   }
 
@@ -316,17 +304,7 @@ class NavigationSim : public beckon::Plugin {
   // already touches (or into one) is not taken: the bumper reads pressed and the robot stands.
   void integrate(double dt, std::int64_t now) {
     if (linear_ == 0 && angular_ == 0) return;
-    Pose next = pose_;
-    const double dtheta = angular_ * dt;
-    if (std::fabs(dtheta) < 1e-9) {
-      next.x += linear_ * dt * std::cos(pose_.yaw);
-      next.y += linear_ * dt * std::sin(pose_.yaw);
-    } else {
-      const double r = linear_ / angular_;
-      next.x += r * (std::sin(pose_.yaw + dtheta) - std::sin(pose_.yaw));
-      next.y -= r * (std::cos(pose_.yaw + dtheta) - std::cos(pose_.yaw));
-    }
-    next.yaw = wrap(pose_.yaw + dtheta);
+    const Pose2D next = beckon::nav::drive(pose_, linear_, angular_, dt);
     const double before = clearance(pose_.x, pose_.y);
     const double after = clearance(next.x, next.y);
     if (after < radius_ && after < before - 1e-9) {
@@ -373,7 +351,7 @@ class NavigationSim : public beckon::Plugin {
     beckon::assign(o->child_frame_id_, child_frame_id_);
     o->pose_.pose_.position_.x_ = pose_.x;
     o->pose_.pose_.position_.y_ = pose_.y;
-    o->pose_.pose_.orientation_ = beckon::yaw_quaternion(pose_.yaw);
+    o->pose_.pose_.orientation_ = beckon::geometry::yaw_quaternion(pose_.yaw);
     o->twist_.twist_.linear_.x_ = linear_;
     o->twist_.twist_.angular_.z_ = angular_;
     odom_out_.publish(*o);
@@ -397,7 +375,7 @@ class NavigationSim : public beckon::Plugin {
   std::int64_t bumper_release_ns_ = 0;
   std::string frame_id_, child_frame_id_;
 
-  Pose pose_;
+  Pose2D pose_;
   double linear_ = 0, angular_ = 0;
   std::optional<Route> route_;
   std::optional<Twist> twist_;

@@ -17,16 +17,15 @@
 #include <utility>
 #include <vector>
 
+#include "beckon/geometry/ros.hpp"
 #include "beckon/plugin.hpp"
+#include "beckon/text/format.hpp"
 #include "safety.hpp"
 
 namespace {
 
-std::string fixed(double value, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
-  return buf;
-}
+using beckon::geometry::Pose2D;
+using beckon::text::fixed;
 
 // RoboHead joints (scitos_drivers' ScitosHead) and the range each command is clamped to: degrees
 // for the head and eyes (seed 001 §3: the head tilts +20°/-7° and turns 350°), percent open for
@@ -41,10 +40,6 @@ constexpr JointRange kHeadJoints[] = {
     {"HeadPan", 0, 360, false},     {"HeadTilt", -7, 20, false},   {"EyesPan", -100, 100, false},
     {"EyesTilt", -100, 100, false}, {"EyeLidLeft", 0, 100, false}, {"EyeLidRight", 0, 100, false},
     {"HeadLight", 0, 2, true},      {"Leds", 0, 2, true},
-};
-
-struct Pose {
-  double x = 0, y = 0, yaw = 0;
 };
 
 }  // namespace
@@ -230,7 +225,7 @@ class Scitos : public beckon::Plugin {
       reject("goal", "frame '" + beckon::printable(frame, 40) + "' is not " + frame_id_);
       return;
     }
-    const double yaw = beckon::yaw_of(goal.pose_.orientation_);
+    const double yaw = beckon::geometry::yaw_of(goal.pose_.orientation_);
     if (!std::isfinite(yaw)) {
       reject("goal", "zero quaternion");
       return;
@@ -241,10 +236,10 @@ class Scitos : public beckon::Plugin {
       return;
     }
     if (driving_) halt_driving("navigation goal");
-    goal_ = Pose{goal.pose_.position_.x_, goal.pose_.position_.y_, yaw};
+    goal_ = Pose2D{goal.pose_.position_.x_, goal.pose_.position_.y_, yaw};
     send_goal(*goal_);
     log_info("goal x=", fixed(goal_->x, 2), " y=", fixed(goal_->y, 2),
-             " yaw=", fixed(yaw * 180 / std::numbers::pi, 0), "deg");
+             " yaw=", fixed(beckon::geometry::degrees(yaw), 0), "deg");
   }
 
   void on_head(const sensor_msgs_msg_dds__JointState_& in) {
@@ -285,7 +280,7 @@ class Scitos : public beckon::Plugin {
 
   void on_odom(const nav_msgs_msg_dds__Odometry_& o) {
     std::string why;
-    const auto pose = beckon::planar_pose(o, frame_id_, &why);
+    const auto pose = beckon::geometry::planar_pose(o, frame_id_, &why);
     if (!pose) {
       // A cancel is a goal where the robot stands, in the goals' frame: a pose in another frame
       // would send the robot somewhere else.
@@ -294,7 +289,7 @@ class Scitos : public beckon::Plugin {
       reject("odom", why);
       return;
     }
-    odom_ = Pose{pose->x, pose->y, pose->yaw};
+    odom_ = *pose;
     odom_ns_ = now_ns();
   }
 
@@ -348,12 +343,12 @@ class Scitos : public beckon::Plugin {
     }
   }
 
-  void send_goal(const Pose& p) {
+  void send_goal(const Pose2D& p) {
     beckon::Sample<geometry_msgs_msg_dds__PoseStamped_> g;
     beckon::set_stamp(g->header_, now_ns(), frame_id_);
     g->pose_.position_.x_ = p.x;
     g->pose_.position_.y_ = p.y;
-    g->pose_.orientation_ = beckon::yaw_quaternion(p.yaw);
+    g->pose_.orientation_ = beckon::geometry::yaw_quaternion(p.yaw);
     goal_out_.publish(*g);
   }
 
@@ -400,8 +395,8 @@ class Scitos : public beckon::Plugin {
   std::int64_t pose_timeout_ns_ = 0;
   bool speak_ = true;
   std::optional<Drive> driving_;
-  std::optional<Pose> goal_;  // the navigation goal sent last, until it is cancelled
-  std::optional<Pose> odom_;
+  std::optional<Pose2D> goal_;  // the navigation goal sent last, until it is cancelled
+  std::optional<Pose2D> odom_;
   std::int64_t odom_ns_ = 0;  // host time of odom_
   bool warned_pose_ = false;
   int zeros_pending_ = 0;

@@ -1,1 +1,1 @@
-beckon_add_plugin(turtlebot SOURCES turtlebot.cpp)
+beckon_add_plugin(turtlebot SOURCES turtlebot.cpp LIBRARIES beckon::nav beckon::text)

@@ -19,32 +19,23 @@
 #include <string_view>
 #include <utility>
 
+#include "beckon/geometry/ros.hpp"
+#include "beckon/nav/motion.hpp"
 #include "beckon/plugin.hpp"
+#include "beckon/text/format.hpp"
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kForever = std::numeric_limits<double>::infinity();  // "until the next command"
 constexpr double kHeadingGain = 1.0;       // 1/s: rad/s of correction per rad of heading error
 constexpr double kHeadingShare = 0.25;     // of max_angular at most, for that correction
 constexpr double kCruiseFloorShare = 0.05; // `slower` never takes a cruise speed below 5 % of the limit
 
-double degrees(double rad) { return rad * 180.0 / kPi; }
-double radians(double deg) { return deg * kPi / 180.0; }
-
-// Move current towards target by at most max_step.
-double ramp(double current, double target, double max_step) {
-  return current + std::clamp(target - current, -max_step, max_step);
-}
-
-// Fixed decimals without "-0.000".
-std::string fixed(double value, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
-  std::string text = buf;
-  if (text.front() == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
-  return text;
-}
+using beckon::geometry::degrees;
+using beckon::geometry::radians;
+using beckon::geometry::wrap_radians;
+using beckon::nav::ramp;
+using beckon::text::fixed;
 
 // Speed limits of the supported bases (REFERENCE.md §2 and the plugin's README).
 struct Model {
@@ -80,12 +71,9 @@ std::optional<double> number_slot(const beckon_msg_Intent& intent, std::string_v
   return std::nullopt;
 }
 
-// Where the robot is according to its odometry; yaw unwrapped (continuous across ±180°).
-struct Pose {
-  double x = 0;
-  double y = 0;
-  double yaw = 0;
-};
+// Where the robot is according to its odometry; its yaw is unwrapped (continuous across ±180°),
+// so a turn of more than half a circle is measured whole.
+using Pose = beckon::geometry::Pose2D;
 
 // One part of a motion plan.
 struct Segment {
@@ -268,7 +256,7 @@ class TurtleBot : public beckon::Plugin {
   std::string pose_text() const {
     if (!odom_) return "pose unknown (no odometry)";
     return "pose x=" + fixed(odom_->x, 3) + " y=" + fixed(odom_->y, 3) +
-           " yaw=" + fixed(degrees(std::remainder(odom_->yaw, 2 * kPi)), 1) + "deg";
+           " yaw=" + fixed(degrees(wrap_radians(odom_->yaw)), 1) + "deg";
   }
 
   bool odometry_fresh() const { return odom_ && now_ns() - last_odom_ns_ <= odom_timeout_ns_; }
@@ -424,8 +412,8 @@ class TurtleBot : public beckon::Plugin {
       return;
     }
     // Yaw of the quaternion (ZYX convention), unwrapped against the previous sample.
-    const double raw_yaw = std::atan2(2 * (q.w_ * q.z_ + q.x_ * q.y_), 1 - 2 * (q.y_ * q.y_ + q.z_ * q.z_));
-    const double yaw = odom_ ? odom_->yaw + std::remainder(raw_yaw - raw_yaw_, 2 * kPi) : raw_yaw;
+    const double raw_yaw = beckon::geometry::yaw_of(q);
+    const double yaw = odom_ ? odom_->yaw + wrap_radians(raw_yaw - raw_yaw_) : raw_yaw;
     raw_yaw_ = raw_yaw;
     odom_ = Pose{p.x_, p.y_, yaw};
     last_odom_ns_ = now_ns();

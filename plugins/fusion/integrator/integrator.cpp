@@ -3,6 +3,8 @@
 // complementary integrator ("go" + pointing, "come here" + speaker direction).
 #include "integrator.hpp"
 
+#include "beckon/geometry/angles.hpp"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -13,7 +15,6 @@
 namespace beckon::fusion {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 constexpr std::array<std::pair<Command, std::string_view>, 9> kNames = {{
     {Command::forward, "forward"},
@@ -53,15 +54,8 @@ std::string raw(double v) {
   return ec == std::errc() ? std::string(buf.data(), end) : std::string("?");
 }
 
-double degrees(double rad) { return rad * 180.0 / kPi; }
-
-// Into (-180, 180], so a turn is never longer than half a circle.
-double wrap_degrees(double deg) {
-  double d = std::fmod(deg, 360.0);
-  if (d > 180.0) d -= 360.0;
-  if (d <= -180.0) d += 360.0;
-  return d;
-}
+using geometry::degrees;
+using geometry::wrap_degrees;
 
 // The slot a command uses from speech: forward/backward/go/approach a distance, left/right an
 // angle.

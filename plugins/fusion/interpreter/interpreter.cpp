@@ -7,11 +7,6 @@
 
 namespace beckon::interpreter {
 
-Pose2D compose(const Pose2D& pose, double ahead, double left) {
-  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  return {pose.x + c * ahead - s * left, pose.y + s * ahead + c * left, pose.yaw};
-}
-
 namespace {
 
 std::string get(const Slots& s, const char* key) {
@@ -44,7 +39,6 @@ Action reply(std::string text, bool refused = false) {
   return a;
 }
 
-double wrap(double rad) { return std::remainder(rad, 2 * std::numbers::pi); }
 
 }  // namespace
 
@@ -74,8 +68,8 @@ Action Interpreter::move(const Slots& s, const Pose2D& pose) const {
   else return reply("Which way should I move?", true);
   Action a;
   a.kind = Action::Kind::goal;
-  a.goal = compose(pose, ahead, left);
-  a.goal.yaw = wrap(pose.yaw + turn);
+  a.goal = geometry::compose(pose, ahead, left);
+  a.goal.yaw = geometry::wrap_radians(pose.yaw + turn);
   a.reply = "Moving " + metres(distance) + " " + direction;
   return a;
 }
@@ -103,7 +97,7 @@ void Interpreter::update(const Pose2D& pose) {
   if (!goal_ || stopped_) return;  // a stopped goal stays, to be resumed
   const Pose2D& g = goal_->goal;
   if (std::hypot(g.x - pose.x, g.y - pose.y) <= goal_reach_ &&
-      std::fabs(wrap(g.yaw - pose.yaw)) <= config_.arrive_yaw)
+      std::fabs(geometry::wrap_radians(g.yaw - pose.yaw)) <= config_.arrive_yaw)
     goal_.reset();
 }
 
@@ -139,7 +133,7 @@ Action Interpreter::decide(const Slots& s, const Pose2D& pose) {
     const double sign = get(s, "direction") == "right" ? -1 : 1;  // "turn around": to the left
     a.kind = Action::Kind::goal;
     a.goal = pose;
-    a.goal.yaw = wrap(pose.yaw + sign * *angle * std::numbers::pi / 180);
+    a.goal.yaw = geometry::wrap_radians(pose.yaw + sign * geometry::radians(*angle));
     a.reply = "Turning";
   } else if (action == "move") {
     a = move(s, pose);

@@ -8,14 +8,13 @@
 #include <optional>
 #include <string>
 
+#include "beckon/geometry/pose.hpp"
 #include "rooms.hpp"
 
 namespace beckon::interpreter {
 
-struct Pose2D {
-  double x = 0, y = 0;  // metres, map frame
-  double yaw = 0;       // rad, counter-clockwise
-};
+// Poses are in the map frame: metres, and yaw in rad counter-clockwise.
+using geometry::Pose2D;
 
 struct Config {
   double cruise_speed = 0.5;   // m/s for "drive forward"
@@ -74,10 +73,5 @@ class Interpreter {
   double goal_reach_ = 0;  // m: the goal counts as reached this close (less for a short move)
   int driving_ = 0;        // +1 forward, -1 backward while driving by hand; faster/slower apply
 };
-
-// `offset` metres ahead (x) and to the left (y) of `pose`, in the map frame: the pose composed
-// with the offset rotated by the pose's yaw. The heading is the pose's; Interpreter::move turns
-// it for a move to the side (seed 001 §4.4.2).
-Pose2D compose(const Pose2D& pose, double ahead, double left);
 
 }  // namespace beckon::interpreter

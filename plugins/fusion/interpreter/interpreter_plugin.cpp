@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "beckon/geometry/ros.hpp"
 #include "beckon/plugin.hpp"
 #include "interpreter.hpp"
 
@@ -184,7 +185,7 @@ class InterpreterPlugin : public beckon::Plugin {
  private:
   void on_odom(const nav_msgs_msg_dds__Odometry_& o) {
     std::string why;
-    const auto pose = beckon::planar_pose(o, frame_id_, &why);
+    const auto pose = beckon::geometry::planar_pose(o, frame_id_, &why);
     if (!pose) {
       // Odometry's own frame drifts from the map: rooms and goals would be wrong.
       if (!warned_pose_) log_warn("odometry ignored: ", why, " (remap 'odom' to a localised pose)");
@@ -192,7 +193,7 @@ class InterpreterPlugin : public beckon::Plugin {
       reject("odom", why);
       return;
     }
-    pose_ = ip::Pose2D{pose->x, pose->y, pose->yaw};
+    pose_ = *pose;
     pose_ns_ = now_ns();
     brain_->update(*pose_);
   }
@@ -270,7 +271,7 @@ class InterpreterPlugin : public beckon::Plugin {
     beckon::set_stamp(g->header_, now_ns(), frame_id_);
     g->pose_.position_.x_ = goal.x;
     g->pose_.position_.y_ = goal.y;
-    g->pose_.orientation_ = beckon::yaw_quaternion(goal.yaw);
+    g->pose_.orientation_ = beckon::geometry::yaw_quaternion(goal.yaw);
     goal_.publish(*g);
   }
 

@@ -1,7 +1,5 @@
 #include "rooms.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -9,6 +7,8 @@
 #include <cstdio>
 #include <numeric>
 #include <sstream>
+
+#include "beckon/files/files.hpp"
 
 namespace beckon::rooms {
 namespace fs = std::filesystem;
@@ -122,27 +122,11 @@ void RoomMap::save(const fs::path& file) const {
   text.precision(17);  // round-trips every double
   text << "rooms:\n";
   for (const auto& [name, p] : rooms_) text << "  " << name << ": [" << p.x << ", " << p.y << "]\n";
-  const std::string bytes = text.str();
-  const fs::path partial = fs::path(file).concat(".part");
-  const int fd = ::open(partial.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw RoomsError(partial.string() + ": cannot write");
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      ::close(fd);
-      throw RoomsError(partial.string() + ": cannot write");
-    }
-    written += std::size_t(n);
+  try {
+    files::write_atomically(file, text.str());
+  } catch (const files::FileError& e) {
+    throw RoomsError(e.what());
   }
-  // The data is on disk before the rename makes it the file.
-  const bool synced = ::fsync(fd) == 0;
-  ::close(fd);
-  if (!synced) throw RoomsError(partial.string() + ": cannot write (fsync)");
-  std::error_code ec;
-  fs::rename(partial, file, ec);
-  if (ec) throw RoomsError(file.string() + ": cannot write (" + ec.message() + ")");
 }
 
 void RoomMap::label(const std::string& name, Point at) {

@@ -56,7 +56,7 @@ std::string decimal(double v) {  // 4000 -> "4000", 0.5 -> "0.5"
   return s.str();
 }
 
-double degrees(double rad) { return rad * 180.0 / doa::Estimator::kPi; }
+using beckon::geometry::degrees;
 
 }  // namespace
 

@@ -9,7 +9,7 @@
 namespace beckon::doa {
 namespace {
 
-constexpr double kPi = Estimator::kPi;
+using geometry::kPi;
 
 std::string number(double v) {
   std::string s = std::to_string(v);
@@ -21,10 +21,6 @@ std::string number(double v) {
   return s;
 }
 
-double wrap_angle(double a) {  // to (-pi, pi]
-  a = std::remainder(a, 2 * kPi);
-  return a <= -kPi ? a + 2 * kPi : a;
-}
 
 // Complex products written out: std::complex's operator* calls __muldc3 for the NaN/Inf rules of
 // C99 Annex G, several times slower in the inner loops, and no value here is ever infinite.
@@ -372,7 +368,7 @@ Estimate Estimator::estimate(std::span<const std::int16_t> window) {
   double mean = 0;
   for (const double r : response_) mean += r;
   mean /= static_cast<double>(count);
-  e.azimuth = wrap_angle(azimuth);
+  e.azimuth = geometry::wrap_radians(azimuth);
   e.response = peak;
   e.sharpness = 1 - mean > 1e-12 ? std::clamp((peak - mean) / (1 - mean), 0.0, 1.0) : 0.0;
   e.agreement = agreement / static_cast<double>(np);

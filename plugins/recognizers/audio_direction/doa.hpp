@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "beckon/geometry/angles.hpp"
+
 namespace beckon::doa {
 
 using Complex = std::complex<double>;
@@ -102,7 +104,7 @@ class Estimator {
   std::size_t channels() const { return settings_.mics.size(); }
   bool full_circle() const { return full_circle_; }
   double min_azimuth() const { return grid_.front(); }  // rad
-  double max_azimuth() const { return full_circle_ ? grid_.front() + 2 * kPi : grid_.back(); }
+  double max_azimuth() const { return full_circle_ ? grid_.front() + 2 * geometry::kPi : grid_.back(); }
   // The frequency band really used (the configured one cut to FFT bins below Nyquist), Hz.
   double band_low() const;
   double band_high() const;
@@ -115,7 +117,6 @@ class Estimator {
   const std::vector<double>& grid() const { return grid_; }
   const std::vector<double>& response() const { return response_; }
 
-  static constexpr double kPi = 3.14159265358979323846;
 
  private:
   struct Pair {

@@ -151,7 +151,7 @@ class GesturePointing : public beckon::Plugin {
     m->held = p.held_s;
     beckon::assign(m->source, name());
     log_info("body '", beckon::printable(beckon::str(s.body_id), 40), "' points with the ",
-             pt::to_string(p.side), " arm at ", pt::rad_to_deg(p.angle), " deg, confidence ",
+             pt::to_string(p.side), " arm at ", beckon::geometry::degrees(p.angle), " deg, confidence ",
              p.confidence, ", held ", p.held_s, " s");
     if (!pointing_.publish(*m)) log_warn("could not publish a pointing");
   }

@@ -50,28 +50,11 @@ std::string shell_quote(const std::string& s) {
 }  // namespace
 
 // --- TempDir ---------------------------------------------------------------------------------
-TempDir::TempDir() {
-  std::string tmpl = (fs::temp_directory_path() / "beckon-itest-XXXXXX").string();
-  if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed: " + std::string(std::strerror(errno)));
-  path_ = tmpl;
-}
-
 TempDir::~TempDir() {
   if (::testing::Test::HasFailure()) {
-    std::cerr << "[ keeping  ] " << path_ << " (the test failed)\n";
-    return;
+    std::cerr << "[ keeping  ] " << path() << " (the test failed)\n";
+    keep();
   }
-  std::error_code ec;
-  fs::remove_all(path_, ec);
-}
-
-fs::path TempDir::write(const std::string& name, const std::string& text) const {
-  const fs::path p = path_ / name;
-  fs::create_directories(p.parent_path());  // "clips/a.txt" makes clips/
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + p.string());
-  return p;
 }
 
 // --- Process ---------------------------------------------------------------------------------

@@ -2,6 +2,8 @@
 // up and stall a child), optional stdin pipe, exit status, signals, polling with timeouts.
 #pragma once
 
+#include "beckon/files/files.hpp"
+
 #include <sys/types.h>
 
 #include <chrono>
@@ -17,19 +19,10 @@ namespace fs = std::filesystem;
 
 // A fresh directory, removed afterwards unless the current test failed (then its path is
 // printed so the logs and configs inside can be looked at).
-class TempDir {
+class TempDir : public files::TempDir {
  public:
-  TempDir();
+  TempDir() : files::TempDir("beckon-itest") {}
   ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-  // Writes text to a file in this directory and returns its path.
-  fs::path write(const std::string& name, const std::string& text) const;
-
- private:
-  fs::path path_;
 };
 
 struct SpawnOptions {

@@ -29,25 +29,16 @@
 
 #include "beckon/host/registry.hpp"
 #include "beckon/json.hpp"
+#include "beckon/text/diagnostic.hpp"
 
 namespace beckon::host {
 
-struct Diagnostic {
-  std::string file;
-  int line = 0;    // 1-based; 0 when not known
-  int column = 0;  // 1-based
-  std::string message;
-  std::string str() const;  // "file:line:column: error: message"
-};
+using text::Diagnostic;
 
 // Thrown with every problem found; nothing has been started.
-class ConfigError : public std::runtime_error {
+class ConfigError : public text::DiagnosticError {
  public:
-  explicit ConfigError(std::vector<Diagnostic> diagnostics);
-  const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
-
- private:
-  std::vector<Diagnostic> diagnostics_;
+  using DiagnosticError::DiagnosticError;
 };
 
 enum class ClockMode { realtime, replay };

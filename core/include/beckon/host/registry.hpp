@@ -81,6 +81,4 @@ class Registry {
   std::vector<std::filesystem::path> loaded_files_;
 };
 
-std::size_t edit_distance(const std::string& a, const std::string& b);
-
 }  // namespace beckon::host

@@ -18,27 +18,17 @@
 #include <string_view>
 #include <vector>
 
+#include "beckon/text/diagnostic.hpp"
+
 namespace beckon::grammar {
 
 // One problem in a grammar file, with its position (1-based line and column).
-struct GrammarDiagnostic {
-  std::string file;
-  int line = 0;
-  int column = 0;
-  std::string message;
-  std::string str() const;  // "file:line:column: error: message"
-};
+using GrammarDiagnostic = text::Diagnostic;
 
 // Thrown by Grammar::load/parse; carries every problem found, not only the first.
-class GrammarError : public std::runtime_error {
+class GrammarError : public text::DiagnosticError {
  public:
-  explicit GrammarError(std::vector<GrammarDiagnostic> diagnostics);
-  const std::vector<GrammarDiagnostic>& diagnostics() const { return diagnostics_; }
-  // Every diagnostic on one line, joined by "; " (for health errors and log lines).
-  std::string summary() const;
-
- private:
-  std::vector<GrammarDiagnostic> diagnostics_;
+  using DiagnosticError::DiagnosticError;
 };
 
 // A slot is one PREDICATE(VALUE) of a tag, lower-cased. `number` is set when VALUE is a number

@@ -13,11 +13,10 @@
 #include <optional>
 #include <string_view>
 
+#include "beckon/geometry/angles.hpp"
+
 namespace beckon::pointing {
 
-inline constexpr double kPi = 3.14159265358979323846;
-inline constexpr double deg_to_rad(double deg) { return deg * kPi / 180.0; }
-inline constexpr double rad_to_deg(double rad) { return rad * 180.0 / kPi; }
 
 struct Vec3 {
   double x = 0, y = 0, z = 0;
