@@ -1,6 +1,6 @@
 # Seed 000's Table I on the TurtleBot simulation (configs/turtlebot-sim.yaml): speech spoken by
 # espeak-ng, gestures and pointings made from kinematics (synthetic-gestures.json is their template
-# database: `beckon scenario gestures -o synthetic-gestures.json`), so it needs nothing outside
+# database: `beckon gesture synthetic -o synthetic-gestures.json`), so it needs nothing outside
 # the repository.
 #   beckon eval scenario configs/scenarios/table1.yaml
 beckon-scenario: 1

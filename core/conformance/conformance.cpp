@@ -203,7 +203,7 @@ CheckResult check_lifecycle(const host::Registry& registry, const beckon_type_de
   options.log_level = BECKON_LOG_ERROR;
   options.isolated = true;
   host::Runtime rt(base_deployment(registry, d, dir), options);
-  rt.find(kInstance)->start_thread();
+  rt.start_executor(kInstance);
   const Transition cycle[] = {Transition::configure, Transition::activate, Transition::deactivate, Transition::cleanup};
   for (int round = 1; round <= 10 && r.passed; ++round) {
     for (const Transition t : cycle) {
@@ -299,7 +299,7 @@ CheckResult check_pending_input(const host::Registry& registry, const beckon_typ
   options.log_level = BECKON_LOG_ERROR;
   options.isolated = true;
   host::Runtime rt(dep, options);
-  rt.find(kInstance)->start_thread();
+  rt.start_executor(kInstance);
   InputWriters writers(rt.participant(), dep);
   if (rt.transition(kInstance, Transition::configure) != Outcome::success ||
       rt.transition(kInstance, Transition::activate) != Outcome::success) {
@@ -336,7 +336,7 @@ CheckResult check_hostile_input(const host::Registry& registry, const beckon_typ
   options.log_level = BECKON_LOG_ERROR;
   options.isolated = true;
   host::Runtime rt(dep, options);
-  rt.find(kInstance)->start_thread();
+  rt.start_executor(kInstance);
   InputWriters writers(rt.participant(), dep);
   // Watch the health topic as any monitoring tool would.
   host::Entity health_topic(dds_create_topic(rt.participant(), &beckon_msg_Health_desc, host::kHealthTopic, nullptr, nullptr));
@@ -431,7 +431,7 @@ std::vector<Report> check(const std::string& target) {
     if (names.empty() && registry.problems().empty()) throw std::runtime_error(target + ": library provides no plugin types");
     if (!registry.problems().empty()) throw std::runtime_error(registry.problems().front());
   } else {
-    registry.scan(host::Registry::default_search_path());
+    registry = host::Registry::on_search_path();
     if (!registry.find(target)) {
       const std::string conflict = registry.conflict(target);
       throw std::runtime_error(conflict.empty() ? "'" + target + "' is neither a library file nor a known plugin type" : conflict);

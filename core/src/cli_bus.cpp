@@ -1,4 +1,5 @@
-// `beckon topics`, `echo` and `pub`: look at and talk to a live DDS domain, ROS 2 nodes included.
+// `beckon topics`, `echo`, `pub`, `record` and `play`: look at and talk to a live DDS domain,
+// ROS 2 nodes included.
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -6,13 +7,16 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <optional>
 #include <set>
 #include <thread>
+#include <vector>
 
 #include "beckon/host/runtime.hpp"
 #include "beckon/msgs.hpp"
 #include "beckon/recording/recording.hpp"
-#include "cli.hpp"
+#include "commands.hpp"
 
 namespace beckon::cli {
 namespace {
@@ -24,17 +28,32 @@ using Clock = std::chrono::steady_clock;
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_interrupt(int) { g_interrupted = true; }
 
-std::optional<int> domain_of(const Args& args) {
-  std::string text = args.value("--domain").value_or("");
-  if (text.empty())
-    if (const char* env = std::getenv("ROS_DOMAIN_ID")) text = env;
-  if (text.empty()) return 0;
-  const auto v = parse_number(text, "--domain");
-  if (!v || *v < 0 || *v > 232 || *v != static_cast<int>(*v)) {
-    std::cerr << "beckon: the DDS domain must be an integer from 0 to 232\n";
-    return std::nullopt;
+// What every bus command takes: the domain, and the type for topics nobody uses yet.
+struct BusOptions {
+  std::optional<int> domain;  // --domain; default $ROS_DOMAIN_ID, else 0
+  std::string type;           // --type; empty: what the domain says
+};
+
+void add_bus_options(CLI::App& cmd, BusOptions& o, bool with_type = true) {
+  cmd.add_option("--domain", o.domain, "DDS domain (ROS_DOMAIN_ID); default $ROS_DOMAIN_ID or 0")
+      ->type_name("D")
+      ->check(CLI::Range(0, 232));
+  if (with_type)
+    cmd.add_option("--type", o.type, "DDS type name, for a topic nobody uses yet (e.g. beckon::msg::Intent)")->type_name("T");
+}
+
+std::optional<int> domain_of(const BusOptions& o) {
+  if (o.domain) return *o.domain;
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  if (!env || !*env) return 0;
+  try {
+    std::size_t used = 0;
+    const int v = std::stoi(env, &used);
+    if (used == std::string(env).size() && v >= 0 && v <= 232) return v;
+  } catch (const std::exception&) {
   }
-  return static_cast<int>(*v);
+  std::cerr << "beckon: ROS_DOMAIN_ID must be an integer from 0 to 232, not '" << env << "'\n";
+  return std::nullopt;
 }
 
 struct Endpoint {
@@ -83,8 +102,8 @@ std::vector<Endpoint> discover(dds_entity_t participant, double wait_s, const st
 }
 
 // The type of a topic: --type, or what the domain says, or a clear error.
-const TypeSupport* resolve_type(const Args& args, const std::string& topic, const std::vector<Endpoint>& seen) {
-  std::string type_name = args.value("--type").value_or("");
+const TypeSupport* resolve_type(const BusOptions& o, const std::string& topic, const std::vector<Endpoint>& seen) {
+  std::string type_name = o.type;
   if (type_name.empty())
     for (const Endpoint& e : seen)
       if (e.topic == topic) type_name = e.type;
@@ -113,8 +132,8 @@ std::pair<bool, bool> offered_qos(const std::vector<Endpoint>& seen, const std::
   return {reliable, latched};
 }
 
-Entity make_participant(const Args& args) {
-  const auto domain = domain_of(args);
+Entity make_participant(const BusOptions& o) {
+  const auto domain = domain_of(o);
   if (!domain) return Entity();
   Entity p(dds_create_participant(static_cast<dds_domainid_t>(*domain), nullptr, nullptr));
   if (p.get() < 0) {
@@ -124,22 +143,9 @@ Entity make_participant(const Args& args) {
   return p;
 }
 
-}  // namespace
-
-int cmd_topics(const Args& args) {
-  if (args.has("--help")) {
-    std::cout << "usage: beckon topics [--domain D] [--wait S]\nLists live topics (waits S s, default 1.5, "
-                 "for discovery) with their types and writer/reader counts.\n";
-    return 0;
-  }
-  double wait = 1.5;
-  if (const auto w = args.value("--wait")) {
-    const auto v = parse_number(*w, "--wait");
-    if (!v) return 2;
-    wait = *v;
-  }
-  Entity participant = make_participant(args);
-  if (participant.get() <= 0) return 2;
+int topics(const BusOptions& bus, double wait) {
+  Entity participant = make_participant(bus);
+  if (participant.get() <= 0) return kBadInput;
   const auto endpoints = discover(participant.get(), wait);
   std::map<std::pair<std::string, std::string>, std::pair<int, int>> topics;
   for (const Endpoint& e : endpoints) {
@@ -150,40 +156,22 @@ int cmd_topics(const Args& args) {
   for (const auto& [key, counts] : topics)
     std::cout << std::setw(32) << key.first << std::setw(44) << key.second << std::setw(8) << counts.first
               << counts.second << "\n";
-  return 0;
+  return kOk;
 }
 
-int cmd_echo(const Args& args) {
-  if (args.has("--help") || args.positional.size() != 1) {
-    std::cout << "usage: beckon echo TOPIC [--type T] [--count N] [--timeout S] [--domain D]\n"
-                 "Prints each sample as one JSON line. Exit 0 after N samples or on SIGINT,\n"
-                 "1 when the timeout passes first, 2 for bad arguments.\n";
-    return args.has("--help") ? 0 : 2;
-  }
-  const std::string topic_name = args.positional[0];
-  std::optional<long> count;
-  if (const auto c = args.value("--count")) {
-    const auto v = parse_number(*c, "--count");
-    if (!v || *v < 1) return 2;
-    count = static_cast<long>(*v);
-  }
-  std::optional<double> timeout;
-  if (const auto t = args.value("--timeout")) {
-    timeout = parse_number(*t, "--timeout");
-    if (!timeout) return 2;
-  }
-  Entity participant = make_participant(args);
-  if (participant.get() <= 0) return 2;
+int echo(const BusOptions& bus, const std::string& topic_name, std::optional<long> count, std::optional<double> timeout) {
+  Entity participant = make_participant(bus);
+  if (participant.get() <= 0) return kBadInput;
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
-  const auto seen = args.has("--type") ? std::vector<Endpoint>{} : discover(participant.get(), timeout.value_or(3.0), topic_name);
-  const TypeSupport* type = resolve_type(args, topic_name, seen);
-  if (!type) return 2;
+  const auto seen = !bus.type.empty() ? std::vector<Endpoint>{} : discover(participant.get(), timeout.value_or(3.0), topic_name);
+  const TypeSupport* type = resolve_type(bus, topic_name, seen);
+  if (!type) return kBadInput;
   const auto [reliable, latched] = offered_qos(seen, topic_name);
   Entity topic(dds_create_topic(participant.get(), type->descriptor, topic_name.c_str(), nullptr, nullptr));
   if (topic.get() < 0) {
     std::cerr << "beckon echo: cannot create topic '" << topic_name << "': " << dds_strretcode(topic.get()) << "\n";
-    return 2;
+    return kBadInput;
   }
   QosPtr qos(dds_create_qos());
   dds_qset_reliability(qos.get(), reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
@@ -196,7 +184,7 @@ int cmd_echo(const Args& args) {
   const auto deadline = timeout ? Clock::now() + std::chrono::duration<double>(*timeout) : Clock::time_point::max();
   long printed = 0;
   while (!g_interrupted && (!count || printed < *count)) {
-    if (Clock::now() >= deadline) return 1;
+    if (Clock::now() >= deadline) return kFailed;
     dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(100));
     void* samples[16] = {};
     dds_sample_info_t infos[16];
@@ -211,40 +199,23 @@ int cmd_echo(const Args& args) {
   return 0;
 }
 
-int cmd_pub(const Args& args) {
-  if (args.has("--help") || args.positional.size() != 2) {
-    std::cout << "usage: beckon pub TOPIC JSON [--type T] [--rate HZ] [--count N] [--domain D]\n"
-                 "Publishes the JSON sample (fields left out are zero or empty) once, or N times at\n"
-                 "HZ. Types: beckon::msg::Intent, geometry_msgs::msg::dds_::Twist_, ... (see --type).\n"
-                 "NaN and Infinity may be written as the strings \"NaN\", \"Infinity\", \"-Infinity\".\n";
-    return args.has("--help") ? 0 : 2;
-  }
-  const std::string topic_name = args.positional[0];
-  double rate = 10.0;
-  if (const auto r = args.value("--rate")) {
-    const auto v = parse_number(*r, "--rate");
-    if (!v || *v <= 0) return 2;
-    rate = *v;
-  }
-  long count = args.has("--rate") ? 0 : 1;  // with a rate and no count: until interrupted
-  if (const auto c = args.value("--count")) {
-    const auto v = parse_number(*c, "--count");
-    if (!v || *v < 1) return 2;
-    count = static_cast<long>(*v);
-  }
-  Entity participant = make_participant(args);
-  if (participant.get() <= 0) return 2;
+int pub(const BusOptions& bus, const std::string& topic_name, const std::string& json_text, std::optional<double> rate_hz,
+        std::optional<long> count_given) {
+  const double rate = rate_hz.value_or(10.0);
+  const long count = count_given.value_or(rate_hz ? 0 : 1);  // with a rate and no count: until interrupted
+  Entity participant = make_participant(bus);
+  if (participant.get() <= 0) return kBadInput;
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
-  const auto seen = args.has("--type") ? std::vector<Endpoint>{} : discover(participant.get(), 3.0, topic_name);
-  const TypeSupport* type = resolve_type(args, topic_name, seen);
-  if (!type) return 2;
+  const auto seen = !bus.type.empty() ? std::vector<Endpoint>{} : discover(participant.get(), 3.0, topic_name);
+  const TypeSupport* type = resolve_type(bus, topic_name, seen);
+  if (!type) return kBadInput;
   Json json;
   try {
-    json = Json::parse(args.positional[1]);
+    json = Json::parse(json_text);
   } catch (const JsonError& e) {
     std::cerr << "beckon pub: the sample is not valid JSON: " << e.what() << "\n";
-    return 2;
+    return kBadInput;
   }
   std::vector<std::byte> storage(type->descriptor->m_size);
   void* sample = storage.data();
@@ -253,7 +224,7 @@ int cmd_pub(const Args& args) {
   } catch (const JsonError& e) {
     dds_sample_free(sample, type->descriptor, DDS_FREE_CONTENTS);
     std::cerr << "beckon pub: " << e.what() << " (type " << type->name << ")\n";
-    return 2;
+    return kBadInput;
   }
   Entity topic(dds_create_topic(participant.get(), type->descriptor, topic_name.c_str(), nullptr, nullptr));
   // Reliable and transient-local match every reader, latched ones included.
@@ -264,7 +235,7 @@ int cmd_pub(const Args& args) {
   Entity writer(dds_create_writer(participant.get(), topic.get(), qos.get(), nullptr));
   // Give known readers time to match so the first sample is not lost. With --type nothing was
   // discovered, so there may be readers all the same: wait for one as well.
-  const bool expect_reader = args.has("--type") ||
+  const bool expect_reader = !bus.type.empty() ||
       std::any_of(seen.begin(), seen.end(), [&](const Endpoint& e) { return e.topic == topic_name && !e.writer; });
   const auto match_deadline = Clock::now() + std::chrono::seconds(3);
   dds_publication_matched_status_t st{};
@@ -283,7 +254,7 @@ int cmd_pub(const Args& args) {
   for (long i = 0; (count == 0 || i < count) && !g_interrupted; ++i) {
     if (dds_write(writer.get(), sample) < 0) {
       std::cerr << "beckon pub: write failed\n";
-      rc = 1;
+      rc = kFailed;
       break;
     }
     next += std::chrono::duration_cast<Clock::duration>(period);
@@ -297,46 +268,30 @@ int cmd_pub(const Args& args) {
   return rc;
 }
 
-}  // namespace beckon::cli
-
-namespace beckon::cli {
-
-int cmd_record(const Args& args) {
-  const std::string output = args.value("--output").value_or("");
-  if (args.has("--help") || args.positional.empty() || output.empty()) {
-    std::cout << "usage: beckon record TOPIC... -o FILE [--duration S] [--count N] [--wait S] [--domain D]\n"
-                 "Writes every sample on the topics to FILE as a beckon recording (JSON lines: a header,\n"
-                 "then {\"t\",\"topic\",\"type\",\"data\"} per sample) until S seconds pass, N samples are\n"
-                 "written, or SIGINT. Types come from the topics' writers (waits up to --wait S, default 3,\n"
-                 "for them). replay.file and skeleton.file play recordings back. Exit 0 done, 2 bad input.\n";
-    return args.has("--help") ? 0 : 2;
-  }
-  std::optional<double> duration, wait = 3.0;
+struct RecordOptions {
+  std::vector<std::string> topics;
+  std::string output;
+  std::optional<double> duration;
   std::optional<long> count;
-  if (const auto d = args.value("--duration")) {
-    duration = parse_number(*d, "--duration");
-    if (!duration || *duration <= 0) return 2;
-  }
-  if (const auto w = args.value("--wait")) {
-    wait = parse_number(*w, "--wait");
-    if (!wait || *wait < 0) return 2;
-  }
-  if (const auto c = args.value("--count")) {
-    const auto v = parse_number(*c, "--count");
-    if (!v || *v < 1) return 2;
-    count = static_cast<long>(*v);
-  }
-  Entity participant = make_participant(args);
-  if (participant.get() <= 0) return 2;
+  double wait = 3;
+};
+
+int record(const BusOptions& bus, const RecordOptions& o) {
+  const std::vector<std::string>& topics = o.topics;
+  const std::string& output = o.output;
+  const std::optional<double>& duration = o.duration;
+  const std::optional<long>& count = o.count;
+  Entity participant = make_participant(bus);
+  if (participant.get() <= 0) return kBadInput;
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
 
   // Discovery until every topic has a writer (or the wait is over).
   std::vector<Endpoint> seen;
-  const auto give_up = Clock::now() + std::chrono::duration<double>(*wait);
+  const auto give_up = Clock::now() + std::chrono::duration<double>(o.wait);
   for (;;) {
     seen = discover(participant.get(), 0.2);
-    const bool all = std::all_of(args.positional.begin(), args.positional.end(), [&](const std::string& t) {
+    const bool all = std::all_of(topics.begin(), topics.end(), [&](const std::string& t) {
       return std::any_of(seen.begin(), seen.end(), [&](const Endpoint& e) { return e.topic == t && e.writer; });
     });
     if (all || Clock::now() >= give_up || g_interrupted) break;
@@ -347,15 +302,15 @@ int cmd_record(const Args& args) {
     Entity topic, reader;
   };
   std::vector<Recorded> recorded;
-  for (const std::string& name : args.positional) {
-    const TypeSupport* type = resolve_type(args, name, seen);
-    if (!type) return 2;
+  for (const std::string& name : topics) {
+    const TypeSupport* type = resolve_type(bus, name, seen);
+    if (!type) return kBadInput;
     const auto [reliable, latched] = offered_qos(seen, name);
     Recorded r{{name, std::string(type->name), reliable, latched}, type, Entity(), Entity()};
     r.topic = Entity(dds_create_topic(participant.get(), type->descriptor, name.c_str(), nullptr, nullptr));
     if (r.topic.get() < 0) {
       std::cerr << "beckon record: cannot create topic '" << name << "': " << dds_strretcode(r.topic.get()) << "\n";
-      return 2;
+      return kBadInput;
     }
     QosPtr qos(dds_create_qos());
     dds_qset_reliability(qos.get(), reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
@@ -367,7 +322,7 @@ int cmd_record(const Args& args) {
   std::ofstream out(output, std::ios::trunc);
   if (!out) {
     std::cerr << "beckon record: cannot write '" << output << "'\n";
-    return 2;
+    return kBadInput;
   }
   std::vector<recording::TopicInfo> infos;
   for (const Recorded& r : recorded) infos.push_back(r.info);
@@ -399,10 +354,221 @@ int cmd_record(const Args& args) {
   }
   if (!out) {
     std::cerr << "beckon record: writing '" << output << "' failed\n";
-    return 1;
+    return kFailed;
   }
   std::cerr << "beckon record: " << written << " sample(s) to " << output << "\n";
-  return 0;
+  return kOk;
+}
+
+// The writers of a recording's topics, made as they first appear, with the QoS its header
+// recorded (reliable and latched as the original writers were).
+class Player {
+ public:
+  Player(dds_entity_t participant, std::vector<recording::TopicInfo> topics)
+      : participant_(participant), topics_(std::move(topics)) {}
+
+  dds_entity_t writer_for(const recording::Sample& s, const TypeSupport& type) {
+    const std::string key = s.topic + "\n" + s.type;
+    if (const auto it = writers_.find(key); it != writers_.end()) return it->second.get();
+    bool reliable = true, latched = false;
+    for (const recording::TopicInfo& t : topics_)
+      if (t.topic == s.topic) reliable = t.reliable, latched = t.latched;
+    topics_made_.emplace_back(dds_create_topic(participant_, type.descriptor, s.topic.c_str(), nullptr, nullptr));
+    if (topics_made_.back().get() < 0)
+      throw std::runtime_error("cannot create topic '" + s.topic + "': " + dds_strretcode(topics_made_.back().get()));
+    const QosPtr qos = host::make_qos(reliable ? (latched ? BECKON_QOS_STATE : BECKON_QOS_COMMAND) : BECKON_QOS_SENSOR);
+    if (latched) dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 10);
+    dds_qset_lifespan(qos.get(), DDS_INFINITY);  // played data is as old as the recording says
+    Entity w(dds_create_writer(participant_, topics_made_.back().get(), qos.get(), nullptr));
+    if (w.get() < 0) throw std::runtime_error("cannot create a writer for topic '" + s.topic + "'");
+    return writers_.emplace(key, std::move(w)).first->second.get();
+  }
+
+  // Waits up to timeout_s until every writer has matched a reader; true when all have.
+  bool wait_for_readers(double timeout_s) const {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    for (;;) {
+      const bool all = std::all_of(writers_.begin(), writers_.end(), [](const auto& w) {
+        dds_publication_matched_status_t st{};
+        return dds_get_publication_matched_status(w.second.get(), &st) == DDS_RETCODE_OK && st.current_count > 0;
+      });
+      if (all) return true;
+      if (Clock::now() >= deadline || g_interrupted) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+  // Lets reliable delivery finish (up to 2 s) before the writers go.
+  void drain() const {
+    for (const auto& [key, w] : writers_) dds_wait_for_acks(w.get(), DDS_SECS(2));
+  }
+
+ private:
+  dds_entity_t participant_;
+  std::vector<recording::TopicInfo> topics_;
+  std::vector<Entity> topics_made_;
+  std::map<std::string, Entity> writers_;
+};
+
+struct PlayOptions {
+  std::string file;
+  std::vector<std::string> topics;  // empty: all
+  double speed = 1;
+  bool loop = false;
+  bool restamp = true;
+  double wait = 2;  // s at most for readers to match before the first sample
+};
+
+int play(const BusOptions& bus, const PlayOptions& o) {
+  // Read the whole file once first, so a broken line is reported before anything is played.
+  std::vector<recording::TopicInfo> topic_info;
+  std::size_t samples = 0;
+  try {
+    recording::Reader check(o.file);
+    while (const auto s = check.next()) {
+      if (!find_type(s->type)) {
+        std::cerr << "beckon play: " << o.file << ":" << s->line << ": type '" << s->type << "' has no codec in this beckon\n";
+        return kBadInput;
+      }
+      ++samples;
+    }
+    topic_info = check.topics();
+  } catch (const recording::RecordingError& e) {
+    std::cerr << "beckon play: " << e.what() << "\n";
+    return kBadInput;
+  }
+  Entity participant = make_participant(bus);
+  if (participant.get() <= 0) return kBadInput;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  Player player(participant.get(), topic_info);
+  const auto wanted = [&](const recording::Sample& s) {
+    return o.topics.empty() || std::find(o.topics.begin(), o.topics.end(), s.topic) != o.topics.end();
+  };
+  long played = 0;
+  try {
+    // Writers first, so readers can match before the first sample goes out; as for pub, a
+    // reader learns of a writer about when the writer learns of it: a moment's grace after.
+    for (recording::Reader scan(o.file); const auto s = scan.next();)
+      if (wanted(*s)) player.writer_for(*s, *find_type(s->type));
+    if (player.wait_for_readers(o.wait)) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    do {
+      recording::Reader reader(o.file);
+      const auto start = Clock::now();
+      std::optional<std::int64_t> first_t;
+      while (const auto s = reader.next()) {
+        if (g_interrupted) break;
+        if (!wanted(*s)) continue;
+        if (!first_t) first_t = s->t_ns;
+        std::this_thread::sleep_until(start + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                                  static_cast<double>(s->t_ns - *first_t) / o.speed)));
+        Json data = s->data;
+        if (o.restamp)
+          recording::restamp(data, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::system_clock::now().time_since_epoch()).count());
+        const TypeSupport& type = *find_type(s->type);
+        std::vector<std::byte> storage(type.descriptor->m_size);
+        try {
+          type.from_json(data, storage.data());
+        } catch (const JsonError& e) {
+          dds_sample_free(storage.data(), type.descriptor, DDS_FREE_CONTENTS);
+          std::cerr << "beckon play: " << o.file << ":" << s->line << ": " << e.what() << " (skipped)\n";
+          continue;
+        }
+        const bool ok = dds_write(player.writer_for(*s, type), storage.data()) >= 0;
+        dds_sample_free(storage.data(), type.descriptor, DDS_FREE_CONTENTS);
+        if (!ok) {
+          std::cerr << "beckon play: could not write a sample of " << s->topic << "\n";
+          return kFailed;
+        }
+        ++played;
+      }
+    } while (o.loop && played > 0 && !g_interrupted);
+  } catch (const std::exception& e) {
+    std::cerr << "beckon play: " << e.what() << "\n";
+    return kFailed;
+  }
+  player.drain();
+  std::cerr << "beckon play: " << played << " of " << samples << " sample(s) from " << o.file << "\n";
+  return kOk;
+}
+
+}  // namespace
+
+void add_bus_commands(CLI::App& beckon, Builtins& out) {
+  auto bus = std::make_shared<BusOptions>();
+
+  auto wait = std::make_shared<double>(1.5);
+  CLI::App* topics_cmd = subcommand(beckon, "topics", "[--domain D] [--wait S]",
+                                    "Lists live topics with their types and writer/reader counts.");
+  add_bus_options(*topics_cmd, *bus, false);
+  topics_cmd->add_option("--wait", *wait, "seconds to wait for discovery")->type_name("S")->check(at_least(0));
+  out.push_back({topics_cmd, [bus, wait] { return topics(*bus, *wait); }});
+
+  struct Echo {
+    std::string topic;
+    std::optional<long> count;
+    std::optional<double> timeout;
+  };
+  auto e = std::make_shared<Echo>();
+  CLI::App* echo_cmd = subcommand(beckon, "echo", "TOPIC [--type T] [--count N] [--timeout S] [--domain D]",
+                                  "Prints each sample as one JSON line. Exit 0 after N samples or on SIGINT,\n"
+                                  "1 when the timeout passes first, 2 for bad arguments.");
+  echo_cmd->add_option("TOPIC", e->topic, "DDS topic name, e.g. rt/cmd_vel")->required();
+  add_bus_options(*echo_cmd, *bus);
+  echo_cmd->add_option("--count", e->count, "stop after N samples")->type_name("N")->check(at_least(1));
+  echo_cmd->add_option("--timeout", e->timeout, "give up after S seconds (exit 1)")->type_name("S")->check(at_least(0));
+  out.push_back({echo_cmd, [bus, e] { return echo(*bus, e->topic, e->count, e->timeout); }});
+
+  struct Pub {
+    std::string topic, json;
+    std::optional<double> rate;
+    std::optional<long> count;
+  };
+  auto p = std::make_shared<Pub>();
+  CLI::App* pub_cmd = subcommand(beckon, "pub", "TOPIC JSON [--type T] [--rate HZ] [--count N] [--domain D]",
+                                 "Publishes the JSON sample (fields left out are zero or empty) once, or N times at\n"
+                                 "HZ. Types: beckon::msg::Intent, geometry_msgs::msg::dds_::Twist_, ... (see --type).\n"
+                                 "NaN and Infinity may be written as the strings \"NaN\", \"Infinity\", \"-Infinity\".");
+  pub_cmd->add_option("TOPIC", p->topic, "DDS topic name")->required();
+  pub_cmd->add_option("JSON", p->json, "the sample as JSON")->required();
+  add_bus_options(*pub_cmd, *bus);
+  pub_cmd->add_option("--rate", p->rate, "publish at this rate (until --count or SIGINT)")
+      ->type_name("HZ")
+      ->check(at_least(1e-6));
+  pub_cmd->add_option("--count", p->count, "publish N samples")->type_name("N")->check(at_least(1));
+  out.push_back({pub_cmd, [bus, p] { return pub(*bus, p->topic, p->json, p->rate, p->count); }});
+
+  auto r = std::make_shared<RecordOptions>();
+  CLI::App* record_cmd =
+      subcommand(beckon, "record", "TOPIC... -o FILE [--duration S] [--count N] [--wait S] [--domain D]",
+                 "Writes every sample on the topics to FILE as a beckon recording (JSON lines: a header,\n"
+                 "then {\"t\",\"topic\",\"type\",\"data\"} per sample) until S seconds pass, N samples are\n"
+                 "written, or SIGINT. Types come from the topics' writers (waits up to --wait S for them).\n"
+                 "beckon play, replay.file and skeleton.file play recordings back. Exit 0 done, 2 bad input.");
+  record_cmd->add_option("TOPIC", r->topics, "topics to record")->required();
+  record_cmd->add_option("-o,--output", r->output, "the recording to write")->type_name("FILE")->required();
+  add_bus_options(*record_cmd, *bus);
+  record_cmd->add_option("--duration", r->duration, "stop after S seconds")->type_name("S")->check(at_least(1e-9));
+  record_cmd->add_option("--count", r->count, "stop after N samples")->type_name("N")->check(at_least(1));
+  record_cmd->add_option("--wait", r->wait, "seconds to wait for the topics' writers")->type_name("S")->check(at_least(0));
+  out.push_back({record_cmd, [bus, r] { return record(*bus, *r); }});
+
+  auto pl = std::make_shared<PlayOptions>();
+  CLI::App* play_cmd = subcommand(beckon, "play", "FILE [--topic T]... [--speed X] [--loop] [--no-restamp] [--domain D]",
+                                  "Publishes a recording (beckon record, beckon run --bus-log) back onto its topics with\n"
+                                  "the recorded gaps between samples and each topic's recorded QoS. Exit 0 played, 1 a\n"
+                                  "write failed, 2 bad input (the file is checked whole before anything is sent).");
+  play_cmd->add_option("FILE", pl->file, "the recording")->required()->check(CLI::ExistingFile);
+  play_cmd->add_option("--topic", pl->topics, "play only this recorded topic (repeatable)")->type_name("T");
+  play_cmd->add_option("--speed", pl->speed, "playback speed: 2 = twice as fast")->type_name("X")->check(between(0.01, 100));
+  play_cmd->add_flag("--loop", pl->loop, "start again after the last sample, until SIGINT");
+  play_cmd->add_flag("!--no-restamp", pl->restamp, "keep the recorded header.stamp (default: the time it is sent)");
+  play_cmd->add_option("--wait", pl->wait, "seconds at most to wait for readers of every topic before the first sample")
+      ->type_name("S")
+      ->check(at_least(0));
+  add_bus_options(*play_cmd, *bus, false);
+  out.push_back({play_cmd, [bus, pl] { return play(*bus, *pl); }});
 }
 
 }  // namespace beckon::cli

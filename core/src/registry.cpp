@@ -1,12 +1,17 @@
 #include "beckon/host/registry.hpp"
 
 #include <dlfcn.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
+#include <set>
 #include <sstream>
 
+#include "beckon/files/files.hpp"
+#include "beckon/json.hpp"
 #include "beckon/text/format.hpp"
 
 #ifndef BECKON_INSTALL_PLUGIN_DIR
@@ -92,30 +97,80 @@ std::vector<fs::path> Registry::default_search_path() {
   return dirs;
 }
 
-void Registry::scan(const std::vector<fs::path>& dirs) {
+namespace {
+
+// The .so files of the folders, each folder's sorted by name: the order that decides which of
+// two libraries claiming a type is named first.
+std::vector<fs::path> libraries_in(const std::vector<fs::path>& dirs) {
+  std::vector<fs::path> out;
   for (const fs::path& dir : dirs) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
     std::vector<fs::path> files;
     for (const auto& entry : fs::directory_iterator(dir, ec))
       if (entry.path().extension() == ".so") files.push_back(entry.path());
-    std::sort(files.begin(), files.end());  // deterministic order for conflicts and listings
-    for (const fs::path& f : files) {
-      try {
-        add_library(f);
-      } catch (const LoadError& e) {
-        problems_.push_back(e.what());
-      }
+    std::sort(files.begin(), files.end());
+    out.insert(out.end(), files.begin(), files.end());
+  }
+  return out;
+}
+
+fs::path canonical_or_same(const fs::path& file) {
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(file, ec);
+  return ec ? file : canonical;
+}
+
+std::string conflict_message(const std::string& name, const fs::path& first, const fs::path& second) {
+  return "plugin type '" + name + "' is provided by two libraries: " + first.string() + " and " + second.string();
+}
+
+// The cache belongs to one host ABI: what loads (and why not) depends on it.
+std::string cache_stamp() {
+  return "beckon " BECKON_VERSION ", ABI " + std::to_string(BECKON_ABI_MAJOR) + "." + std::to_string(BECKON_ABI_MINOR);
+}
+
+}  // namespace
+
+Registry::Registry(std::vector<fs::path> dirs, fs::path cache) : lazy_dirs_(std::move(dirs)), cache_(std::move(cache)) {}
+
+Registry Registry::on_search_path() { return Registry(default_search_path(), cache_file()); }
+
+fs::path Registry::cache_file() {
+  if (const char* env = std::getenv("BECKON_REGISTRY")) return env;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return fs::path(xdg) / "beckon" / "registry.json";
+  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".cache" / "beckon" / "registry.json";
+  return {};
+}
+
+void Registry::scan(const std::vector<fs::path>& dirs) {
+  for (const fs::path& f : libraries_in(dirs)) {
+    try {
+      add_library(f);
+    } catch (const LoadError& e) {
+      problems_.push_back(e.what());
+    }
+  }
+}
+
+void Registry::load_all() {
+  for (const Indexed& lib : index()) {
+    if (!lib.error.empty()) continue;  // already among problems()
+    try {
+      add_library(lib.file);
+    } catch (const LoadError& e) {
+      problems_.push_back(e.what());  // it changed since it was indexed
     }
   }
 }
 
 void Registry::add_library(const fs::path& file) {
-  std::error_code ec;
-  const fs::path canonical = fs::weakly_canonical(file, ec);
-  const fs::path& key = ec ? file : canonical;
+  const fs::path key = canonical_or_same(file);
   if (std::find(loaded_files_.begin(), loaded_files_.end(), key) != loaded_files_.end()) return;
-  std::shared_ptr<const Library> lib = Library::open(key);
+  add_loaded(key, Library::open(key));
+}
+
+void Registry::add_loaded(const fs::path& key, std::shared_ptr<const Library> lib) const {
   loaded_files_.push_back(key);
   const beckon_library_desc& d = lib->descriptor();
   for (std::uint32_t i = 0; i < d.n_types; ++i) {
@@ -126,8 +181,7 @@ void Registry::add_library(const fs::path& file) {
     }
     const std::string name = t->name;
     if (auto it = types_.find(name); it != types_.end()) {
-      conflicts_[name] = "plugin type '" + name + "' is provided by two libraries: " +
-                         it->second.library->path().string() + " and " + key.string();
+      conflicts_[name] = conflict_message(name, it->second.library->path(), key);
       continue;
     }
     if (conflicts_.count(name)) continue;
@@ -135,21 +189,143 @@ void Registry::add_library(const fs::path& file) {
   }
 }
 
+const std::vector<Registry::Indexed>& Registry::index() const {
+  if (index_) return *index_;
+  index_.emplace();
+  // What the cache knows, by file.
+  std::map<std::string, Indexed> cached;
+  bool cache_current = false;
+  if (!cache_.empty()) {
+    std::ifstream in(cache_);
+    std::stringstream text;
+    text << in.rdbuf();
+    try {
+      const Json j = Json::parse(text.str());
+      if (j.at("host").as_string() == cache_stamp()) {
+        for (const Json& e : j.at("libraries").as_array()) {
+          Indexed lib{e.at("file").as_string(), e.at("mtime_ns").as_int(), static_cast<std::uintmax_t>(e.at("size").as_int()),
+                      {}, e.at("error").as_string()};
+          for (const Json& t : e.at("types").as_array()) lib.types.push_back(t.as_string());
+          cached[lib.file.string()] = std::move(lib);
+        }
+        cache_current = true;
+      }
+    } catch (const JsonError&) {
+      // No cache yet, or one this beckon cannot read: index anew.
+    }
+  }
+  bool changed = !cache_current;
+  for (const fs::path& found : libraries_in(lazy_dirs_)) {
+    const fs::path file = canonical_or_same(found);
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) continue;
+    const std::uintmax_t size = static_cast<std::uintmax_t>(st.st_size);
+    const std::int64_t mtime_ns = std::int64_t{st.st_mtim.tv_sec} * 1'000'000'000 + st.st_mtim.tv_nsec;
+    if (const auto it = cached.find(file.string()); it != cached.end() && it->second.mtime_ns == mtime_ns && it->second.size == size) {
+      index_->push_back(it->second);
+    } else {
+      // New or changed: open it once to read its types (and close it again unless it is used).
+      Indexed lib{file, mtime_ns, size, {}, {}};
+      try {
+        const std::shared_ptr<const Library> opened = Library::open(file);
+        const beckon_library_desc& d = opened->descriptor();
+        for (std::uint32_t i = 0; i < d.n_types; ++i)
+          if (d.types[i].name) lib.types.emplace_back(d.types[i].name);
+      } catch (const LoadError& e) {
+        lib.error = e.what();
+      }
+      index_->push_back(std::move(lib));
+      changed = true;
+    }
+    cached.erase(file.string());
+  }
+  for (const Indexed& lib : *index_)
+    if (!lib.error.empty()) problems_.push_back(lib.error);
+  // Entries of files that are gone stay only while they exist: other search paths share the file.
+  for (auto& [name, lib] : cached) {
+    std::error_code ec;
+    if (fs::exists(lib.file, ec)) continue;
+    changed = true;
+  }
+  if (changed && !cache_.empty()) {
+    Json libraries = Json::array();
+    const auto add = [&](const Indexed& lib) {
+      Json e = Json::object();
+      e["file"] = Json(lib.file.string());
+      e["mtime_ns"] = Json(static_cast<long long>(lib.mtime_ns));
+      e["size"] = Json(static_cast<long long>(lib.size));
+      Json types = Json::array();
+      for (const std::string& t : lib.types) types.push_back(Json(t));
+      e["types"] = std::move(types);
+      e["error"] = Json(lib.error);
+      libraries.push_back(std::move(e));
+    };
+    for (const Indexed& lib : *index_) add(lib);
+    for (const auto& [name, lib] : cached) {
+      std::error_code ec;
+      if (fs::exists(lib.file, ec)) add(lib);
+    }
+    Json j = Json::object();
+    j["host"] = Json(cache_stamp());
+    j["libraries"] = std::move(libraries);
+    try {
+      std::error_code ec;
+      fs::create_directories(cache_.parent_path(), ec);
+      files::write_atomically(cache_, j.dump() + "\n");
+    } catch (const files::FileError&) {
+      // An unwritable cache only costs the next run this indexing again.
+    }
+  }
+  return *index_;
+}
+
+const Registry::Indexed* Registry::indexed_library(const std::string& type_name, std::string* conflict) const {
+  const Indexed* first = nullptr;
+  for (const Indexed& lib : index()) {
+    if (std::find(lib.types.begin(), lib.types.end(), type_name) == lib.types.end()) continue;
+    if (!first) {
+      first = &lib;
+      continue;
+    }
+    if (conflict) *conflict = conflict_message(type_name, first->file, lib.file);
+    return nullptr;
+  }
+  return first;
+}
+
 const PluginType* Registry::find(const std::string& type_name) const {
   if (conflicts_.count(type_name)) return nullptr;
-  auto it = types_.find(type_name);
-  return it == types_.end() ? nullptr : &it->second;
+  if (auto it = types_.find(type_name); it != types_.end()) return &it->second;
+  if (lazy_dirs_.empty()) return nullptr;
+  std::string conflict;
+  const Indexed* lib = indexed_library(type_name, &conflict);
+  if (!conflict.empty()) {
+    conflicts_[type_name] = conflict;
+    return nullptr;
+  }
+  if (!lib || std::find(loaded_files_.begin(), loaded_files_.end(), lib->file) != loaded_files_.end()) return nullptr;
+  try {
+    add_loaded(lib->file, Library::open(lib->file));
+  } catch (const LoadError& e) {
+    problems_.push_back(e.what());  // it changed since it was indexed
+    return nullptr;
+  }
+  const auto it = types_.find(type_name);
+  return it == types_.end() || conflicts_.count(type_name) ? nullptr : &it->second;
 }
 
 std::string Registry::conflict(const std::string& type_name) const {
+  if (!conflicts_.count(type_name) && !lazy_dirs_.empty()) find(type_name);
   auto it = conflicts_.find(type_name);
   return it == conflicts_.end() ? std::string() : it->second;
 }
 
 std::vector<std::string> Registry::nearest(const std::string& name, std::size_t count) const {
-  std::vector<std::string> names;
-  for (const auto& [type_name, unused] : types_) names.push_back(type_name);
-  return text::nearest(name, names, count);
+  std::set<std::string> names;
+  for (const auto& [type_name, unused] : types_) names.insert(type_name);
+  if (!lazy_dirs_.empty())
+    for (const Indexed& lib : index()) names.insert(lib.types.begin(), lib.types.end());
+  return text::nearest(name, std::vector<std::string>(names.begin(), names.end()), count);
 }
 
 }  // namespace beckon::host

@@ -1,5 +1,4 @@
 #include "beckon/host/runtime.hpp"
-#include "beckon/recording/recording.hpp"
 
 #include <unistd.h>
 
@@ -14,8 +13,106 @@
 #include <sstream>
 
 #include "beckon/msgs.hpp"
+#include "beckon/recording/recording.hpp"
 
 namespace beckon::host {
+
+// One plugin instance: the object the plugin made, its host API, readers, timers and executor.
+class Instance {
+ public:
+  Instance(const ResolvedInstance& config, Runtime& runtime);
+  ~Instance();
+  Instance(const Instance&) = delete;
+  Instance& operator=(const Instance&) = delete;
+
+  const std::string& name() const { return config_.name; }
+  beckon_kind kind() const { return config_.type.desc->kind; }
+  State state() const { return state_; }
+  InstanceStatus status() const;
+
+  // Lifecycle, run on this instance's executor. Creates the plugin object on first configure.
+  Outcome transition(Transition t);
+
+  // Realtime executor thread.
+  void start_thread();
+  void stop_thread();
+  // Replay scheduler: handle ready readers, posted work and due timers; true if anything ran.
+  bool poll();
+  std::optional<std::int64_t> next_deadline() const;
+
+ private:
+  struct Reader {
+    dds_entity_t reader;
+    dds_entity_t condition;
+    beckon_callback cb;
+    void* user;
+    bool removed = false;
+  };
+  struct Timer {
+    std::int64_t period;
+    bool one_shot;
+    std::int64_t deadline;
+    beckon_callback cb;
+    void* user;
+  };
+
+  // Runs fn on the executor and waits for it (directly under replay or from the executor).
+  void run_on_executor(const std::function<void()>& fn);
+  Outcome transition_here(Transition t);
+  bool create_object();
+  void destroy_object();
+  void fail(const std::string& message);  // error processing after a callback failed
+  void set_state(State s);
+  void attach_readers(bool attach);
+  bool dispatch_reader(Reader& r);
+  bool fire_due_timers();
+  bool run_tasks();
+  void loop();
+
+  // beckon_host_api functions; ctx is the Instance.
+  static const char* api_param(void* ctx, const char* name);
+  static const char* api_topic_name(void* ctx, const char* port);
+  static const void* api_topic_qos(void* ctx, const char* port);
+  static int api_topic_class(void* ctx, const char* port);
+  static std::int64_t api_now_ns(void* ctx);
+  static void api_log(void* ctx, beckon_log_level level, const char* message);
+  static std::uint64_t api_add_timer(void* ctx, std::int64_t period_ns, int one_shot, beckon_callback cb, void* user);
+  static void api_cancel_timer(void* ctx, std::uint64_t id);
+  static int api_add_reader(void* ctx, std::int32_t reader, beckon_callback cb, void* user);
+  static void api_remove_reader(void* ctx, std::int32_t reader);
+  static void api_post(void* ctx, beckon_callback cb, void* user);
+  static void api_reject_sample(void* ctx, const char* port, const char* why);
+  static void api_input_finished(void* ctx);
+  static void on_data_available(dds_entity_t reader, void* arg);  // inline dispatch
+
+  const ResolvedInstance config_;
+  Runtime& runtime_;
+  beckon_host_api api_{};
+  std::map<std::string, std::string> param_text_;
+  std::map<std::string, std::string> topic_of_port_;
+  std::map<std::string, QosPtr> qos_of_port_;
+  void* object_ = nullptr;
+  std::atomic<State> state_{State::unconfigured};
+  std::string last_error_;
+  std::atomic<std::uint32_t> rejected_{0};
+
+  std::vector<Reader> readers_;
+  std::map<std::uint64_t, Timer> timers_;
+  std::uint64_t next_timer_id_ = 1;
+
+  Entity waitset_;
+  Entity guard_;
+  std::thread thread_;
+  std::atomic<bool> stopping_{false};
+  // Held while plugin code runs on the executor thread, and by inline dispatch on a DDS thread,
+  // so one instance's callbacks never overlap. Inline dispatch only try-locks it.
+  std::mutex callback_mutex_;
+  std::atomic<bool> inline_missed_{false};  // a sample came while busy: the executor takes it
+  mutable std::mutex task_mutex_;
+  std::deque<std::function<void()>> control_;  // transitions requested by the runtime
+  std::deque<std::pair<beckon_callback, void*>> posted_;
+};
+
 namespace {
 
 std::atomic<bool> g_signal{false};
@@ -824,11 +921,7 @@ void Runtime::stop() {
   drain_bus_log();
 }
 
-Outcome Runtime::transition(const std::string& instance, Transition t) {
-  Instance* inst = find(instance);
-  if (!inst) throw std::invalid_argument("no instance named '" + instance + "'");
-  return inst->transition(t);
-}
+Outcome Runtime::transition(const std::string& instance, Transition t) { return find(instance).transition(t); }
 
 std::vector<InstanceStatus> Runtime::status() const {
   std::vector<InstanceStatus> out;
@@ -836,11 +929,13 @@ std::vector<InstanceStatus> Runtime::status() const {
   return out;
 }
 
-Instance* Runtime::find(const std::string& name) {
+Instance& Runtime::find(const std::string& name) {
   for (auto& inst : instances_)
-    if (inst->name() == name) return inst.get();
-  return nullptr;
+    if (inst->name() == name) return *inst;
+  throw std::invalid_argument("no instance named '" + name + "'");
 }
+
+void Runtime::start_executor(const std::string& instance) { find(instance).start_thread(); }
 
 void Runtime::drain_bus_log() {
   if (log_topics_.empty()) return;

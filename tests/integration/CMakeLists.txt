@@ -6,6 +6,7 @@ add_executable(beckon_integration_tests
   support/process.cpp
   support/beckon_env.cpp
   cli_test.cpp
+  cli_commands_test.cpp
   bus_test.cpp
   replay_test.cpp
   conformance_test.cpp
@@ -23,8 +24,8 @@ target_compile_definitions(beckon_integration_tests PRIVATE
   BECKON_EXE="$<TARGET_FILE:beckon>"
   BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The tests spawn these; build them first.
-add_dependencies(beckon_integration_tests beckon beckon-eval-speech beckon-eval-gestures beckon-gesture
-  beckon-eval-scenario beckon-scenario beckon-plot beckon-grammar)
+add_dependencies(beckon_integration_tests beckon beckon-eval beckon-gesture
+  beckon-scenario beckon-plot beckon-grammar)
 
 # The bundled plugin libraries: every MODULE target defined under plugins/ (found by walking the
 # directory tree, so a new plugin is covered without editing this file).
@@ -89,6 +90,10 @@ beckon_integration_test(Validate.GoodConfigsExitZero 30)
 beckon_integration_test(Validate.PluginParameterErrors 30)
 beckon_integration_test(Run.BadConfigStartsNothing 60)
 beckon_integration_test(Run.BadArgumentsExitTwo 30)
+beckon_integration_test(Cli.EveryCommandsHelpExitsZeroWithItsUsage 60)
+beckon_integration_test(Cli.UnknownOptionsAndBadValuesExitTwoNamingThem 60)
+beckon_integration_test(Cli.AVerbIsAProgramFoundOnThePath 30)
+beckon_integration_test(Play.ARecordingPlaysBackOntoItsTopicsWithItsGaps 90)
 # 2. plugins and inspect
 beckon_integration_test(Plugins.ListsBundledTypes 30)
 beckon_integration_test(Plugins.JsonParsesAndAgreesWithTable 30)

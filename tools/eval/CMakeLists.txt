@@ -1,7 +1,11 @@
-# `beckon eval speech|gestures|scenario`: the evaluators.
+# beckon-eval: `beckon eval speech|gestures|scenario`. Built without pocketsphinx, `eval speech`
+# says so.
+set(sources main.cpp gestures.cpp scenarios.cpp)
+set(libraries beckon::cli beckon::gesture beckon::plot beckon_scenario Threads::Threads)
 if(TARGET beckon_speech)
-  beckon_tool(beckon-eval-speech SOURCES eval_speech.cpp
-    LIBRARIES beckon::speech beckon::grammar beckon::audio beckon::plot beckon::sdk)
+  list(APPEND sources speech.cpp)
+  list(APPEND libraries beckon::speech beckon::grammar beckon::audio)
+else()
+  list(APPEND sources speech_unavailable.cpp)
 endif()
-beckon_tool(beckon-eval-gestures SOURCES eval_gestures.cpp LIBRARIES beckon::gesture beckon::plot)
-beckon_tool(beckon-eval-scenario SOURCES eval_scenario.cpp LIBRARIES beckon_scenario beckon::plot Threads::Threads)
+beckon_tool(beckon-eval SOURCES ${sources} LIBRARIES ${libraries})

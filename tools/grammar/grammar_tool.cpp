@@ -23,8 +23,7 @@ int grammar_error(const std::string& what, const grammar::GrammarError& e) {
 
 // The grammar file of a deployment's recognizer: the first instance with a `grammar` parameter.
 std::optional<std::string> grammar_of_config(const std::string& config) {
-  host::Registry registry;
-  registry.scan(host::Registry::default_search_path());
+  const host::Registry registry = host::Registry::on_search_path();
   host::Deployment deployment;
   try {
     deployment = host::load_deployment(config, registry);

@@ -1,5 +1,5 @@
-// beckon plot route BUS_LOG -o OUT.png [--map MAP.yaml] [--title TEXT] [--odom TOPIC]
-// The route a robot drove in a run (`beckon run --bus-log`), drawn from its nav_msgs/Odometry,
+// beckon-plot (`beckon plot route BUS_LOG -o OUT.png [--map MAP.yaml] [--title TEXT] [--odom TOPIC]`):
+// the route a robot drove in a run (`beckon run --bus-log`), drawn from its nav_msgs/Odometry,
 // with a numbered marker per understood sentence (beckon/intent) where the robot was when it came,
 // over the deployment's occupancy map when one is given. Exit codes: 0 drawn, 2 bad input.
 #include <cmath>
@@ -11,16 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "beckon/cli/cli.hpp"
+#include "beckon/geometry/ros.hpp"
 #include "beckon/recording/recording.hpp"
 #include "beckon/nav/occupancy.hpp"
 #include "beckon/plot/path.hpp"
 
 namespace {
-
-constexpr const char* kUsage =
-    "usage: beckon plot route BUS_LOG -o OUT.png [--map MAP.yaml] [--title TEXT] [--odom TOPIC]\n"
-    "  the route in BUS_LOG's odometry (default topic rt/odom) with a marker per sentence on\n"
-    "  beckon/intent, over a map_server occupancy map\n";
 
 double number(const beckon::Json& j, std::initializer_list<const char*> path) {
   const beckon::Json* cur = &j;
@@ -44,29 +41,12 @@ beckon::plot::PathMap map_of(const beckon::nav::OccupancyGrid& g) {
   return m;
 }
 
-int route(const std::vector<std::string>& args) {
+struct RouteOptions {
   std::string log, out, map_file, title, odom_topic = "rt/odom";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const bool value = i + 1 < args.size();
-    if ((args[i] == "-o" || args[i] == "--output") && value)
-      out = args[++i];
-    else if (args[i] == "--map" && value)
-      map_file = args[++i];
-    else if (args[i] == "--title" && value)
-      title = args[++i];
-    else if (args[i] == "--odom" && value)
-      odom_topic = args[++i];
-    else if (log.empty() && args[i].rfind('-', 0) != 0)
-      log = args[i];
-    else {
-      std::cerr << "beckon plot route: unexpected argument '" << args[i] << "'\n" << kUsage;
-      return 2;
-    }
-  }
-  if (log.empty() || out.empty()) {
-    std::cerr << kUsage;
-    return 2;
-  }
+};
+
+int route(const RouteOptions& o) {
+  const std::string &log = o.log, &out = o.out, &map_file = o.map_file, &title = o.title, &odom_topic = o.odom_topic;
   std::vector<beckon::plot::PathPose> path;
   std::vector<beckon::plot::PathMarker> markers;
   beckon::recording::Reader reader(log);
@@ -77,7 +57,7 @@ int route(const std::vector<std::string>& args) {
         const double x = number(pose, {"orientation", "x"}), y = number(pose, {"orientation", "y"});
         const double z = number(pose, {"orientation", "z"}), w = number(pose, {"orientation", "w"});
         path.push_back({number(pose, {"position", "x"}), number(pose, {"position", "y"}),
-                        std::atan2(2 * (w * z + x * y), w * w + x * x - y * y - z * z)});
+                        beckon::geometry::yaw_of({x, y, z, w})});
       } else if (s->topic == "beckon/intent") {
         const std::string text = s->data.find("text") ? s->data.at("text").as_string() : "";
         markers.push_back({path.empty() ? beckon::plot::PathPose{std::nan(""), 0, 0} : path.back(),
@@ -104,17 +84,21 @@ int route(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    std::cout << kUsage;
-    return args.empty() ? 2 : 0;
-  }
-  if (args[0] != "route") {
-    std::cerr << "beckon plot: unknown plot '" << args[0] << "' (known: route)\n" << kUsage;
-    return 2;
-  }
+  beckon::cli::Command app("beckon plot", "route ...", "Pictures of runs. Exit codes: 0 drawn, 2 bad input.");
+  app.require_subcommand(1);
+  RouteOptions o;
+  CLI::App* route_cmd = beckon::cli::subcommand(
+      app, "route", "BUS_LOG -o OUT.png [--map MAP.yaml] [--title TEXT] [--odom TOPIC]",
+      "The route in BUS_LOG's odometry with a marker per sentence on beckon/intent, over a map_server\n"
+      "occupancy map.");
+  route_cmd->add_option("BUS_LOG", o.log, "a run's bus log (beckon run --bus-log)")->required();
+  route_cmd->add_option("-o,--output", o.out, "the picture to write")->type_name("OUT.png")->required();
+  route_cmd->add_option("--map", o.map_file, "map_server map (YAML) to draw under the route")->type_name("MAP.yaml");
+  route_cmd->add_option("--title", o.title, "the picture's title (default: route of BUS_LOG)");
+  route_cmd->add_option("--odom", o.odom_topic, "nav_msgs/Odometry topic of the route")->type_name("TOPIC");
+  if (const auto done = beckon::cli::parse(app, argc, argv)) return *done;
   try {
-    return route({args.begin() + 1, args.end()});
+    return route(o);
   } catch (const std::exception& e) {  // a bad log line, map or output file, named in the message
     std::cerr << "beckon plot route: " << e.what() << "\n";
     return 2;

@@ -1,5 +1,5 @@
-// beckon scenario gestures -o DB [--variants N]: the template database for the synthetic gestures.
-// beckon scenario generate ...: a scenario set from recorded speech and skeleton clips (below).
+// beckon-scenario (`beckon scenario generate`): a scenario set from recorded speech and skeleton
+// clips. (The synthetic gestures' templates: `beckon gesture synthetic`.)
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "beckon/cli/cli.hpp"
 #include "beckon/gesture/database.hpp"
 #include "beckon/gesture/features.hpp"
 #include "scenario.hpp"
@@ -20,87 +21,7 @@ using namespace beckon::skeleton;
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: beckon scenario gestures -o DB [--variants N]
-  Writes a gesture template database of the synthetic gestures scenarios can show
-  (high_arm_wave, forward_punch, horizontal_arm_wave, side_boxing): variants 0..N-1 (default 5)
-  of each, segmented between resting poses as gesture.dtw segments a live stream. Scenario events
-  use variant 7 unless they say otherwise, so they are never one of the templates.
-
-usage: beckon scenario generate --speech DIR --skeleton DIR -o OUTDIR [--test-subjects 1,2,...]
-                                [--segmentation clips|rest] [--templates all|commands]
-  Mixes recorded speech (DIR/gsc and DIR/robotwords: ../shared/data/speech) and MSR Action3D
-  skeleton clips (../shared/data/skeleton/msr-action3d) into seed 000's pairs, with the expected
-  outcome of each, and writes OUTDIR/sNN/generated.yaml per test subject (default: every subject)
-  for `beckon eval scenario`:
-    agreeing       a clip of a command's gesture with a recording of the same command's word
-    conflicting    a gesture with a different command's word: the more confident one must win;
-                   a stop gesture with another word: stop
-    complementary  "go" with a pointing (made from the test subject's own body), both orders
-    distractor     a clip of an action that means no command, no words: the robot must not move
-  Subject NN's file uses only its clips; its template database, OUTDIR/sNN/gestures.json, holds
-  every other subject's (leave one subject out), so no clip is recognised by itself.
-  Words: go stop left right (gsc), front back left right stop (robotwords); gestures as
-  fusion.integrator's default table (high_arm_wave and two_hand_wave stop, forward_punch forward,
-  draw_x backward, horizontal_arm_wave left, side_boxing right).
-  --segmentation: clips (default) tells gesture.dtw where each recorded clip starts and ends, as
-  the dataset is cut; rest makes it find the gesture between resting poses, as it does live.
-  --templates: all (default) keeps every MSR action in the database, so a movement that means
-  nothing can be recognised as such; commands keeps only the eight that fusion's default table
-  maps to commands (the six above, draw_tick and draw_circle), as seed 000's database did.
-Exit codes: 0 written, 2 bad input.
-)";
-
-int make_gestures(int argc, char** argv) {
-  fs::path output;
-  int variants = 5;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-o" && i + 1 < argc) output = argv[++i];
-    else if (a == "--variants" && i + 1 < argc) variants = std::atoi(argv[++i]);
-    else throw std::invalid_argument("unknown argument '" + a + "'");
-  }
-  if (output.empty() || variants < 1 || variants > 100) throw std::invalid_argument("give -o DB and --variants 1..100");
-  TemplateDatabase db;
-  const SkeletonFrame body = scenario::standing_pose();
-  for (const std::string& label : scenario::synthetic_gestures()) {
-    for (int v = 0; v < variants; ++v) {
-      std::vector<SkeletonFrame> frames(15, body);  // a second at rest before and after
-      const auto g = scenario::synthetic_gesture(label, body, v);
-      frames.insert(frames.end(), g.begin(), g.end());
-      frames.insert(frames.end(), 15, body);
-      RestSegmenter segmenter;
-      bool found = false;
-      for (std::size_t k = 0; k < frames.size(); ++k)
-        if (segmenter.push(frames[k], std::int64_t(k * 1e9 / scenario::kSkeletonRate)) == SegmentEvent::finished) {
-          db.templates.push_back({label, features(segmenter.take().frames, db.features)});
-          db.info.push_back({"synthetic " + label + " variant " + std::to_string(v), 0});
-          found = true;
-        }
-      if (!found) throw std::runtime_error("synthetic " + label + " variant " + std::to_string(v) + " gives no segment");
-    }
-  }
-  db.reject_distance = suggested_reject_distance(db.templates, {});
-  db.created_by = "beckon scenario gestures --variants " + std::to_string(variants);
-  save_database(db, output);
-  std::printf("%s: %zu templates, %zu classes, reject_distance %.4f\n", output.c_str(), db.templates.size(),
-              scenario::synthetic_gestures().size(), db.reject_distance);
-  return 0;
-}
-
-
 // --- generate ------------------------------------------------------------------------------
-
-std::vector<int> int_list(const std::string& text) {
-  std::vector<int> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end || v < 1 || v > 99) throw std::invalid_argument("'" + text + "' is not a list of subjects");
-    out.push_back(int(v));
-  }
-  return out;
-}
 
 std::vector<fs::path> wavs_in(const fs::path& dir) {
   std::vector<fs::path> out;
@@ -118,27 +39,16 @@ int clip_subject(const fs::path& file) {
 
 std::string yaml_quote(const std::string& s) { return "'" + s + "'"; }
 
-int generate(int argc, char** argv) {
+struct GenerateOptions {
   fs::path speech_dir, skeleton_dir, out_dir;
   std::vector<int> test_subjects;  // empty: every subject, one at a time
   std::string segmentation = "clips", templates = "all";
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-    if (a == "--speech") speech_dir = argv[++i];
-    else if (a == "--skeleton") skeleton_dir = argv[++i];
-    else if (a == "-o") out_dir = argv[++i];
-    else if (a == "--test-subjects") test_subjects = int_list(argv[++i]);
-    else if (a == "--segmentation") segmentation = argv[++i];
-    else if (a == "--templates") templates = argv[++i];
-    else throw std::invalid_argument("unknown argument '" + a + "'");
-  }
-  if (templates != "all" && templates != "commands")
-    throw std::invalid_argument("--templates is all or commands, not '" + templates + "'");
-  if (segmentation != "clips" && segmentation != "rest")
-    throw std::invalid_argument("--segmentation is clips or rest, not '" + segmentation + "'");
-  if (speech_dir.empty() || skeleton_dir.empty() || out_dir.empty())
-    throw std::invalid_argument("give --speech DIR --skeleton DIR -o OUTDIR");
+};
+
+int generate(GenerateOptions o) {
+  fs::path &speech_dir = o.speech_dir, &skeleton_dir = o.skeleton_dir, &out_dir = o.out_dir;
+  std::vector<int>& test_subjects = o.test_subjects;
+  const std::string &segmentation = o.segmentation, &templates = o.templates;
   if (!fs::is_directory(skeleton_dir)) throw std::invalid_argument(skeleton_dir.string() + " is not a folder");
   speech_dir = fs::absolute(speech_dir), skeleton_dir = fs::absolute(skeleton_dir);
   fs::create_directories(out_dir);
@@ -278,18 +188,46 @@ int generate(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string command = argc > 1 ? argv[1] : "";
+  cli::Command app("beckon scenario", "generate ...", "Makes scenario sets (docs/scenarios.md). Exit codes: 0 written, 2 bad input.");
+  app.require_subcommand(1);
+  GenerateOptions o;
+  CLI::App* generate_cmd = cli::subcommand(
+      app, "generate",
+      "--speech DIR --skeleton DIR -o OUTDIR [--test-subjects 1,2,...] [--segmentation clips|rest]\n"
+      "                                [--templates all|commands]",
+      "Mixes recorded speech (DIR/gsc and DIR/robotwords: ../shared/data/speech) and MSR Action3D\n"
+      "skeleton clips (../shared/data/skeleton/msr-action3d) into seed 000's pairs, with the expected\n"
+      "outcome of each, and writes OUTDIR/sNN/generated.yaml per test subject (default: every subject)\n"
+      "for `beckon eval scenario`:\n"
+      "  agreeing       a clip of a command's gesture with a recording of the same command's word\n"
+      "  conflicting    a gesture with a different command's word: the more confident one must win;\n"
+      "                 a stop gesture with another word: stop\n"
+      "  complementary  \"go\" with a pointing (made from the test subject's own body), both orders\n"
+      "  distractor     a clip of an action that means no command, no words: the robot must not move\n"
+      "Subject NN's file uses only its clips; its template database, OUTDIR/sNN/gestures.json, holds\n"
+      "every other subject's (leave one subject out), so no clip is recognised by itself.\n"
+      "Words: go stop left right (gsc), front back left right stop (robotwords); gestures as\n"
+      "fusion.integrator's default table (high_arm_wave and two_hand_wave stop, forward_punch forward,\n"
+      "draw_x backward, horizontal_arm_wave left, side_boxing right).\n"
+      "--segmentation: clips (default) tells gesture.dtw where each recorded clip starts and ends, as\n"
+      "the dataset is cut; rest makes it find the gesture between resting poses, as it does live.\n"
+      "--templates: all (default) keeps every MSR action in the database, so a movement that means\n"
+      "nothing can be recognised as such; commands keeps only the eight that fusion's default table\n"
+      "maps to commands (the six above, draw_tick and draw_circle), as seed 000's database did.");
+  generate_cmd->add_option("--speech", o.speech_dir, "folder of the speech corpora (gsc/, robotwords/)")->type_name("DIR")->required();
+  generate_cmd->add_option("--skeleton", o.skeleton_dir, "folder of MSR Action3D clips")->type_name("DIR")->required();
+  generate_cmd->add_option("-o,--output", o.out_dir, "where the scenario files go")->type_name("OUTDIR")->required();
+  generate_cmd->add_option("--test-subjects", o.test_subjects, "subjects to make test files for (default: all)")
+      ->delimiter(',')
+      ->type_name("1,2,...")
+      ->check(cli::between(1, 99));
+  generate_cmd->add_option("--segmentation", o.segmentation, "clips or rest")->check(CLI::IsMember({"clips", "rest"}));
+  generate_cmd->add_option("--templates", o.templates, "all or commands")->check(CLI::IsMember({"all", "commands"}));
+  if (const auto done = cli::parse(app, argc, argv)) return *done;
   try {
-    if (command == "gestures") return make_gestures(argc, argv);
-    if (command == "generate") return generate(argc, argv);
-    if (command == "-h" || command == "--help") {
-      std::cout << kUsage;
-      return 0;
-    }
-    std::cerr << kUsage;
-    return 2;
+    return generate(o);
   } catch (const std::exception& e) {
-    std::cerr << "beckon scenario " << command << ": " << e.what() << "\n";
-    return 2;
+    std::cerr << "beckon scenario generate: " << e.what() << "\n";
+    return cli::kBadInput;
   }
 }

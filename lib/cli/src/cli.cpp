@@ -102,7 +102,13 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
     const CLI::App* failed = &app;
     for (auto subs = app.get_subcommands(); !subs.empty(); subs = subs.front()->get_subcommands()) failed = subs.front();
     const std::string name = full_name(*failed);
-    std::cerr << name << ": " << e.what() << " (see " << name << " --help)\n";
+    // A word where a sub-command belongs is an unknown command, not a missing one.
+    const std::vector<std::string> rest = failed->remaining();
+    if (dynamic_cast<const CLI::RequiredError*>(&e) && failed->get_require_subcommand_min() > 0 && !rest.empty() &&
+        failed->get_subcommands().empty())
+      std::cerr << name << ": unknown command '" << rest.front() << "' (see " << name << " --help)\n";
+    else
+      std::cerr << name << ": " << e.what() << " (see " << name << " --help)\n";
     return kBadInput;
   }
   return std::nullopt;

@@ -137,14 +137,7 @@ class ReplayFile : public beckon::Plugin {
 
   void publish(rec::Sample& s) {
     const beckon::TypeSupport& type = *beckon::find_type(s.type);  // checked at configure
-    if (restamp_)
-      if (Json* header = find_member(s.data, "header"); header && header->is_object()) {
-        const std::int64_t t = now_ns();
-        Json stamp = Json::object();
-        stamp["sec"] = Json(static_cast<long long>(t / 1'000'000'000));
-        stamp["nanosec"] = Json(static_cast<long long>(t % 1'000'000'000));
-        (*header)["stamp"] = std::move(stamp);
-      }
+    if (restamp_) rec::restamp(s.data, now_ns());
     DynamicSample sample(type);
     try {
       type.from_json(s.data, sample.get());
@@ -154,13 +147,6 @@ class ReplayFile : public beckon::Plugin {
     }
     if (dds_write(writer_for(s, type), sample.get()) < 0) log_warn("could not write a sample of ", s.topic);
     ++played_;
-  }
-
-  static Json* find_member(Json& object, std::string_view key) {
-    if (!object.is_object()) return nullptr;
-    for (auto& [k, v] : object.as_object())
-      if (k == key) return &v;
-    return nullptr;
   }
 
   std::string file_;

@@ -19,7 +19,7 @@
 
 namespace beckon::itest {
 
-// DDS domains, one per test that touches the bus: 220..232 and 174..184 here (the Scitos tests,
+// DDS domains, one per test that touches the bus: 220..232, 174..179 and 186 here (the Scitos tests,
 // tests/integration/scitos_test.cpp, use 180..184 and 232), the unit tests 150..173, the
 // benchmarks 42..45, the demo 0. `beckon check` and every replay-clock run are isolated (a
 // discovery tag of their own process), so only real-time runs truly need their own domain.
@@ -38,6 +38,7 @@ constexpr int kScenarios = 174;  // and 175: `beckon eval scenario --jobs 2` (un
 constexpr int kScenarioWrong = 176;
 constexpr int kScenarioDemo = 177;
 constexpr int kScenarioGenerated = 178;  // and 179
+constexpr int kPlay = 186;
 }  // namespace domain
 
 inline const std::string kBeckon = BECKON_EXE;

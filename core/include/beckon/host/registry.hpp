@@ -2,8 +2,10 @@
 #pragma once
 
 #include <filesystem>
+#include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -53,32 +55,77 @@ struct PluginType {
 std::string_view kind_name(beckon_kind kind);
 std::string_view param_type_name(beckon_param_type type);
 
+// Plugin types by name, and the libraries that provide them.
+//
+// A registry made by on_search_path() loads nothing up front: find() resolves a type to its
+// library through an index of every lib*.so on the search path, and loads only that library.
+// The index (file, size, mtime -> type names, or why the file does not load) is kept in a cache
+// file, as GStreamer keeps its registry, so a deployment maps only the plugins it names; a library
+// is opened to be indexed only when it is new or has changed. scan() and add_library() load at
+// once, as `beckon plugins` and the tests need.
 class Registry {
  public:
+  // An empty registry; add libraries with scan() or add_library().
+  Registry() = default;
+  // Lazy over default_search_path(), with the index cached in cache_file() (if it can be
+  // written; otherwise indexed anew each time).
+  static Registry on_search_path();
+  // Lazy over dirs, with the index cached in cache (empty: no cache file).
+  Registry(std::vector<std::filesystem::path> dirs, std::filesystem::path cache);
+
   // BECKON_PLUGIN_PATH (colon-separated), then <exe dir>/../lib/beckon/plugins (the build tree
   // and the install prefix share this layout), then the configured install prefix.
   static std::vector<std::filesystem::path> default_search_path();
+  // $BECKON_REGISTRY (set but empty: no cache), else $XDG_CACHE_HOME/beckon/registry.json, else
+  // ~/.cache/beckon/registry.json.
+  static std::filesystem::path cache_file();
 
   // Load every lib*.so in the directories; libraries that fail to load are listed in problems().
   void scan(const std::vector<std::filesystem::path>& dirs);
+  // Load every library on this registry's search path (its lazy folders).
+  void load_all();
   // Add one library; throws LoadError if it does not load or checks fail.
   void add_library(const std::filesystem::path& file);
 
-  // nullptr when unknown or when two libraries claim the name (see conflict()).
+  // nullptr when unknown or when two libraries claim the name (see conflict()). Loads the type's
+  // library if it is not loaded yet.
   const PluginType* find(const std::string& type_name) const;
   // Non-empty when two libraries claim type_name: a message naming both files.
   std::string conflict(const std::string& type_name) const;
   // Known type names closest to name (edit distance), best first.
   std::vector<std::string> nearest(const std::string& name, std::size_t count = 3) const;
 
+  // The types of the libraries loaded so far.
   const std::map<std::string, PluginType>& types() const { return types_; }
+  // Libraries that did not load, each with its file and why.
   const std::vector<std::string>& problems() const { return problems_; }
+  // The library files loaded so far, in load order.
+  const std::vector<std::filesystem::path>& loaded_files() const { return loaded_files_; }
 
  private:
-  std::map<std::string, PluginType> types_;
-  std::map<std::string, std::string> conflicts_;
-  std::vector<std::string> problems_;
-  std::vector<std::filesystem::path> loaded_files_;
+  // One library file of the search path, as indexed.
+  struct Indexed {
+    std::filesystem::path file;
+    std::int64_t mtime_ns = 0;
+    std::uintmax_t size = 0;
+    std::vector<std::string> types;
+    std::string error;  // why it does not load; empty when it does
+  };
+
+  void add_loaded(const std::filesystem::path& key, std::shared_ptr<const Library> lib) const;
+  // Builds the index of the lazy folders once (reading and updating the cache).
+  const std::vector<Indexed>& index() const;
+  // The library an indexed type lives in, or a conflict between two; nullopt for an unknown name.
+  const Indexed* indexed_library(const std::string& type_name, std::string* conflict) const;
+
+  std::vector<std::filesystem::path> lazy_dirs_;
+  std::filesystem::path cache_;
+  // Resolving a name loads its library: the registry's contents grow behind const find().
+  mutable std::optional<std::vector<Indexed>> index_;
+  mutable std::map<std::string, PluginType> types_;
+  mutable std::map<std::string, std::string> conflicts_;
+  mutable std::vector<std::string> problems_;
+  mutable std::vector<std::filesystem::path> loaded_files_;
 };
 
 }  // namespace beckon::host

@@ -71,6 +71,19 @@ inline std::string sample_line(std::int64_t t_ns, const std::string& topic, cons
   return line.dump();
 }
 
+// Sets data.header.stamp (when the sample has a header) to t_ns: played back samples carry the
+// time they are sent, as live ones do.
+inline void restamp(Json& data, std::int64_t t_ns) {
+  if (!data.is_object()) return;
+  for (auto& [key, header] : data.as_object()) {
+    if (key != "header" || !header.is_object()) continue;
+    Json stamp = Json::object();
+    stamp["sec"] = Json(static_cast<long long>(t_ns / 1'000'000'000));
+    stamp["nanosec"] = Json(static_cast<long long>(t_ns % 1'000'000'000));
+    header["stamp"] = std::move(stamp);
+  }
+}
+
 // Reads a recording one sample at a time, so a long one never has to fit in memory. Errors
 // name the file and line.
 class Reader {

@@ -1,5 +1,5 @@
-// beckon-eval-speech (run as `beckon eval speech`): decodes every file of a labels list the way
-// speech.pocketsphinx does (same endpointer, recogniser and confidence) and scores the result.
+// `beckon eval speech`: decodes every file of a labels list the way speech.pocketsphinx does
+// (same endpointer, recogniser and confidence) and scores the result.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -20,40 +21,22 @@
 #include "beckon/plot/stats.hpp"
 #include "beckon/speech/recognizer.hpp"
 #include "beckon/speech/stream.hpp"
+#include "eval.hpp"
 
-namespace fs = std::filesystem;
-using beckon::Json;
-namespace speech = beckon::speech;
-namespace grammar = beckon::grammar;
-
+namespace beckon::eval {
 namespace {
 
-constexpr const char* kUsage =
-    R"(usage: beckon eval speech --grammar GRAMMAR --labels LABELS.tsv [--root DIR] [--json] [--plot PNG]
-                          [--threshold T] [--background N] [--background-distance D]
-                          [--calibration A,B] [--model DIR]
-                          [--verbose] [--calibrate] [--cold] [--redecode S]
-Decodes every file in LABELS.tsv ("relative/path<TAB>expected words", paths relative to --root,
-default the labels file's folder) with speech.pocketsphinx's endpointer, grammar decoder and
-confidence, and compares with the expected words. An expected text the grammar cannot produce,
-or an empty one, means the right answer is a rejection. Prints n, correct, accuracy, false
-accepts (a command where none was said, or the wrong command), false rejects, the confusion
-matrix, the real-time factor and the latency from end of speech to intent (p50, p95).
-  --json        print exactly one JSON object instead of the report
-  --plot PNG    write the confusion matrix as a PNG picture
-  --threshold   confidence needed for a command (default 0.5, as speech.pocketsphinx)
-  --background  background words competing with the grammar (default 100, 0 = none)
-  --background-distance D  phone edits a background word keeps from grammar words (default 3)
-  --calibration SLOPE,OFFSET  the confidence map to use (default: speech.pocketsphinx's)
-  --calibrate   also fit the confidence map (logistic regression on this set) and print it
-  --cold        a fresh recogniser per file: every file is the first utterance after a start
-                (by default one recogniser hears them all, its cepstral mean adapting as live)
-  --redecode S  decode utterances twice until S s of audio were heard (default 5, the plugin's
-                cold_redecode; 0 = never)
-A listed file that cannot be read (missing, corrupt, truncated, unsupported format) is named on
-stderr, left out of the scores and listed under "unreadable".
-Exit codes: 0 done, 2 bad input (grammar error, unreadable labels, no readable file).
-)";
+namespace fs = std::filesystem;
+
+struct SpeechOptions {
+  std::string grammar, labels, root, plot, model;
+  bool json = false, verbose = false, calibrate = false, cold = false;
+  double redecode_s = speech::RecognizerOptions{}.cold_redecode_s;
+  double threshold = 0.5;
+  int background = 100;
+  int background_distance = speech::RecognizerOptions{}.background_min_distance;
+  std::vector<double> calibration;  // SLOPE,OFFSET; empty: the plugin's
+};
 
 struct Item {
   std::string path;      // as written in the labels file
@@ -114,49 +97,8 @@ std::pair<double, double> fit_calibration(const std::vector<std::pair<double, bo
   return {a, b};
 }
 
-int run(int argc, char** argv) {
-  std::string grammar_path, labels_path, root, plot_path, model;
-  bool json = false, verbose = false, calibrate = false, cold = false;
-  double redecode_s = speech::RecognizerOptions{}.cold_redecode_s;
-  double threshold = 0.5;
-  int background = 100;
-  int background_distance = speech::RecognizerOptions{}.background_min_distance;
-  speech::Calibration calibration;  // the plugin's defaults
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--grammar") grammar_path = value();
-    else if (a == "--labels") labels_path = value();
-    else if (a == "--root") root = value();
-    else if (a == "--plot") plot_path = value();
-    else if (a == "--model") model = value();
-    else if (a == "--threshold") threshold = std::stod(value());
-    else if (a == "--background") background = std::stoi(value());
-    else if (a == "--background-distance") background_distance = std::stoi(value());
-    else if (a == "--calibration") {
-      const std::string v = value();
-      const auto comma = v.find(',');
-      if (comma == std::string::npos) throw std::invalid_argument("--calibration takes SLOPE,OFFSET");
-      calibration = {std::stod(v.substr(0, comma)), std::stod(v.substr(comma + 1))};
-    }
-    else if (a == "--json") json = true;
-    else if (a == "--verbose") verbose = true;
-    else if (a == "--calibrate") calibrate = true;
-    else if (a == "--cold") cold = true;
-    else if (a == "--redecode") redecode_s = std::stod(value());
-    else if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else throw std::invalid_argument("unknown argument '" + a + "'");
-  }
-  if (grammar_path.empty() || labels_path.empty()) throw std::invalid_argument("--grammar and --labels are required");
-  if (root.empty()) root = fs::path(labels_path).parent_path().string();
-  if (root.empty()) root = ".";
-
-  const grammar::Grammar g = grammar::Grammar::load(grammar_path);
+// The labels file: "relative/path<TAB>expected words" per line.
+std::vector<Item> read_labels(const std::string& labels_path, const grammar::Grammar& g) {
   std::ifstream labels(labels_path);
   if (!labels) throw std::invalid_argument(labels_path + ": cannot read the labels file");
   std::vector<Item> items;
@@ -172,27 +114,51 @@ int run(int argc, char** argv) {
     items.push_back({path, expected, !expected.empty() && g.match(expected).matched});
   }
   if (items.empty()) throw std::invalid_argument(labels_path + ": no files listed");
+  return items;
+}
 
+speech::RecognizerOptions recognizer_options(const SpeechOptions& opt, const grammar::Grammar& g) {
   speech::RecognizerOptions options;
-  const fs::path model_dir = model.empty() ? speech::default_model_dir() : fs::path(model);
+  const fs::path model_dir = opt.model.empty() ? speech::default_model_dir() : fs::path(opt.model);
   options.acoustic_model = model_dir / "en-us";
   options.dictionary = model_dir / "cmudict-en-us.dict";
   options.language_model = model_dir / "en-us.lm.bin";
   options.jsgf = g.to_jsgf();
   options.grammar_words = g.vocabulary();
-  options.background_words = background;
-  options.calibration = calibration;
-  options.background_min_distance = background_distance;
-  options.cold_redecode_s = redecode_s;
-  std::optional<speech::Recognizer> shared_recognizer(std::in_place, options);
-  const auto complete = [&g](const std::string& partial) { return !partial.empty() && g.match(partial).matched; };
+  options.background_words = opt.background;
+  if (!opt.calibration.empty()) options.calibration = {opt.calibration[0], opt.calibration[1]};
+  options.background_min_distance = opt.background_distance;
+  options.cold_redecode_s = opt.redecode_s;
+  return options;
+}
 
+// What decoding the readable files gave, in the order of the labels.
+struct Decoded {
+  std::vector<Item> items;  // the readable ones
   std::vector<Outcome> outcomes;
   std::vector<std::string> unreadable;
-  std::vector<Item> scored;
   std::vector<double> latencies;
   std::vector<std::pair<double, bool>> calibration_samples;
   double decode_s = 0, audio_s = 0;
+  std::size_t background_words = 0;
+};
+
+Decoded decode_all(const SpeechOptions& opt, const grammar::Grammar& g, const std::vector<Item>& items) {
+  const std::string& root = opt.root;
+  const std::string& labels_path = opt.labels;
+  const bool cold = opt.cold, verbose = opt.verbose, json = opt.json;
+  const double threshold = opt.threshold;
+  const speech::RecognizerOptions options = recognizer_options(opt, g);
+  std::optional<speech::Recognizer> shared_recognizer(std::in_place, options);
+  const auto complete = [&g](const std::string& partial) { return !partial.empty() && g.match(partial).matched; };
+  Decoded d;
+  std::vector<Outcome>& outcomes = d.outcomes;
+  std::vector<std::string>& unreadable = d.unreadable;
+  std::vector<Item>& scored = d.items;
+  std::vector<double>& latencies = d.latencies;
+  std::vector<std::pair<double, bool>>& calibration_samples = d.calibration_samples;
+  double& decode_s = d.decode_s;
+  double& audio_s = d.audio_s;
   const std::vector<std::int16_t> tail(16000 * 7 / 10, 0);  // a live microphone goes on after the words
   for (const Item& item : items) {
     const fs::path file = fs::path(root) / item.path;
@@ -241,9 +207,23 @@ int run(int argc, char** argv) {
     outcomes.push_back(o);
     scored.push_back(item);
   }
-  items = std::move(scored);
-  if (items.empty()) throw std::invalid_argument(labels_path + ": none of the listed files could be read");
+  d.background_words = shared_recognizer->background_vocabulary().size();
+  if (d.items.empty()) throw std::invalid_argument(labels_path + ": none of the listed files could be read");
+  return d;
+}
 
+// Scores, the report (JSON or text) and the confusion picture.
+int report(const SpeechOptions& opt, const Decoded& d) {
+  const std::vector<Item>& items = d.items;
+  const std::vector<Outcome>& outcomes = d.outcomes;
+  const std::vector<std::string>& unreadable = d.unreadable;
+  const std::vector<double>& latencies = d.latencies;
+  const double decode_s = d.decode_s, audio_s = d.audio_s;
+  const double threshold = opt.threshold;
+  const bool json = opt.json, calibrate = opt.calibrate;
+  const std::string& plot_path = opt.plot;
+  const std::string& labels_path = opt.labels;
+  const auto& calibration_samples = d.calibration_samples;
   int correct = 0, false_accepts = 0, false_rejects = 0, substitutions = 0, in_grammar = 0;
   std::vector<std::string> rows, cols;
   std::map<std::pair<std::string, std::string>, int> confusion;
@@ -284,7 +264,7 @@ int run(int argc, char** argv) {
   report["in_grammar"] = Json(static_cast<std::int64_t>(in_grammar));
   report["out_of_grammar"] = Json(static_cast<std::int64_t>(items.size()) - in_grammar);
   report["threshold"] = Json(threshold);
-  report["background_words"] = Json(static_cast<std::int64_t>(shared_recognizer->background_vocabulary().size()));
+  report["background_words"] = Json(static_cast<std::int64_t>(d.background_words));
   report["rtf"] = Json(rtf);
   report["latency_ms_p50"] = Json(p50);
   report["latency_ms_p95"] = Json(p95);
@@ -349,19 +329,62 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace
 
-int main(int argc, char** argv) {
+int run_speech(SpeechOptions opt) {
   try {
-    return run(argc, argv);
+    if (opt.root.empty()) opt.root = fs::path(opt.labels).parent_path().string();
+    if (opt.root.empty()) opt.root = ".";
+    const grammar::Grammar g = grammar::Grammar::load(opt.grammar);
+    const std::vector<Item> items = read_labels(opt.labels, g);
+    return report(opt, decode_all(opt, g, items));
   } catch (const grammar::GrammarError& e) {
-    for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "beckon eval speech: " << e.what() << "\n" << kUsage;
-    return 2;
+    for (const auto& diagnostic : e.diagnostics()) std::cerr << diagnostic.str() << "\n";
   } catch (const std::exception& e) {
     std::cerr << "beckon eval speech: " << e.what() << "\n";
-    return 2;
   }
+  return cli::kBadInput;
 }
+
+}  // namespace
+
+void add_speech(CLI::App& eval, std::vector<Evaluator>& out) {
+  auto o = std::make_shared<SpeechOptions>();
+  CLI::App* cmd = cli::subcommand(
+      eval, "speech", "--grammar GRAMMAR --labels LABELS.tsv [--root DIR] [--json] [--plot PNG] [options]",
+      "Decodes every file in LABELS.tsv (\"relative/path<TAB>expected words\", paths relative to --root,\n"
+      "default the labels file's folder) with speech.pocketsphinx's endpointer, grammar decoder and\n"
+      "confidence, and compares with the expected words. An expected text the grammar cannot produce,\n"
+      "or an empty one, means the right answer is a rejection. Prints n, correct, accuracy, false\n"
+      "accepts (a command where none was said, or the wrong command), false rejects, the confusion\n"
+      "matrix, the real-time factor and the latency from end of speech to intent (p50, p95).\n"
+      "A listed file that cannot be read (missing, corrupt, truncated, unsupported format) is named on\n"
+      "stderr, left out of the scores and listed under \"unreadable\".\n"
+      "Exit codes: 0 done, 2 bad input (grammar error, unreadable labels, no readable file).");
+  cmd->add_option("--grammar", o->grammar, "JSGF grammar the deployment decodes with")->required();
+  cmd->add_option("--labels", o->labels, "labels file (TSV)")->required();
+  cmd->add_option("--root", o->root, "folder the labels' paths are relative to");
+  cmd->add_flag("--json", o->json, "print exactly one JSON object instead of the report");
+  cmd->add_option("--plot", o->plot, "write the confusion matrix as a PNG picture")->type_name("PNG");
+  cmd->add_option("--threshold", o->threshold, "confidence needed for a command (as speech.pocketsphinx)")->check(cli::between(0, 1));
+  cmd->add_option("--background", o->background, "background words competing with the grammar (0 = none)")->check(cli::at_least(0));
+  cmd->add_option("--background-distance", o->background_distance, "phone edits a background word keeps from grammar words")
+      ->check(cli::at_least(0));
+  cmd->add_option("--calibration", o->calibration, "the confidence map to use (default: speech.pocketsphinx's)")
+      ->type_name("SLOPE,OFFSET")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(cli::kFinite);
+  cmd->add_option("--model", o->model, "pocketsphinx model folder (default: the installed en-us model)");
+  cmd->add_flag("--verbose", o->verbose, "one line per file");
+  cmd->add_flag("--calibrate", o->calibrate, "also fit the confidence map (logistic regression on this set) and print it");
+  cmd->add_flag("--cold", o->cold,
+                "a fresh recogniser per file: every file is the first utterance after a start (by default one\n"
+                "recogniser hears them all, its cepstral mean adapting as live)");
+  cmd->add_option("--redecode", o->redecode_s,
+                  "decode utterances twice until S s of audio were heard (the plugin's cold_redecode; 0 = never)")
+      ->type_name("S")
+      ->check(cli::at_least(0));
+  out.push_back({cmd, [o] { return run_speech(*o); }});
+}
+
+}  // namespace beckon::eval

@@ -1,6 +1,5 @@
-// beckon eval scenario FILE... [--json] [--jobs N] [--keep DIR] [--verbose]: runs every case of
-// the scenario files against their deployments (replay clock) and reports pass/fail per case and
-// the accuracy, overall and per group.
+// `beckon eval scenario`: runs every case of the scenario files against their deployments
+// (replay clock) and reports pass/fail per case and the accuracy, overall and per group.
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -17,39 +17,26 @@
 
 #include "beckon/json.hpp"
 #include "beckon/plot/path.hpp"
+#include "eval.hpp"
 #include "scenario.hpp"
 
-namespace fs = std::filesystem;
-using namespace beckon;
-using namespace beckon::scenario;
-
+namespace beckon::eval {
 namespace {
+
+namespace fs = std::filesystem;
+using namespace beckon::scenario;
 
 constexpr double kSessionGap_s = 5;  // between cases of a session: longer than fusion's window
 
-constexpr const char* kUsage =
-    R"(usage: beckon eval scenario FILE... [--json] [--jobs N] [--keep DIR] [--verbose] [--timeout S]
-                              [--set inst.param=value]... [--case TEXT] [--show] [--plot DIR] [--session]
-Runs each case of each scenario file: writes the case's audio track (speech at its times; `say`
-spoken by espeak-ng) and skeleton track (clips and pointings at their times, the person standing
-in between), runs the scenario's deployment on them with `--clock replay --bus-log`, and checks the
-commands on beckon/command and the final odometry against the case's expectations.
-Prints PASS/FAIL per case with what was heard, seen and executed, then n, correct and accuracy,
-overall and per group (docs/scenarios.md describes the format).
-  --json      print exactly one JSON object: n, correct, accuracy, groups, cases
-  --jobs N    cases run in parallel (default 1); each gets its own DDS domain through
-              ROS_DOMAIN_ID, so the deployment's domain must follow it (the shipped ones do)
-  --keep DIR  keep each case's tracks, bus log and output in DIR/<scenario>/<case>
-  --verbose   print each failing case's deployment output
-  --timeout S seconds one case may take (default 300)
-  --set       one more --set for every run, after the scenario's own (to try a parameter)
-  --case TEXT only the cases whose name contains TEXT
-  --show      print what each case's deployment recognised and did (commands, the robot's poses)
-  --plot DIR  write DIR/<scenario>/<case>.png: the robot's path with a marker per command
-  --session   run each file's cases one after another in one deployment (5 s apart), as a person
-              talks to a robot for a while: the recognisers are warm, poses are not checked
-Exit codes: 0 every case passed, 1 a case failed, 2 bad input (a scenario that cannot be read).
-)";
+struct ScenarioOptions {
+  std::vector<fs::path> files;
+  bool json = false, verbose = false, show = false, session = false;
+  int jobs = 1;
+  double timeout_s = 300;
+  fs::path keep, plot_dir;
+  std::vector<std::string> extra_sets;
+  std::string only;
+};
 
 struct Result {
   const Scenario* scenario = nullptr;
@@ -182,69 +169,13 @@ std::string lines(const std::vector<std::string>& items) {
   return out.empty() ? "nothing" : out;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  std::vector<fs::path> files;
-  bool json = false, verbose = false;
-  int jobs = 1;
-  double timeout_s = 300;
-  fs::path keep;
-  std::vector<std::string> extra_sets;
-  std::string only;
-  bool show = false, session = false;
-  fs::path plot_dir;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "beckon eval scenario: " << a << " needs a value\n" << kUsage;
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--json") json = true;
-    else if (a == "--verbose") verbose = true;
-    else if (a == "--keep") keep = value();
-    else if (a == "--set") extra_sets.push_back(value());
-    else if (a == "--case") only = value();
-    else if (a == "--show") show = true;
-    else if (a == "--session") session = true;
-    else if (a == "--plot") plot_dir = value();
-    else if (a == "--jobs" || a == "--timeout") {
-      const std::string v = value();
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (*end || !(x >= 1) || (a == "--jobs" && x > 32)) {
-        std::cerr << "beckon eval scenario: " << a << " '" << v << "' is not " << (a == "--jobs" ? "1..32" : "≥ 1 s") << "\n";
-        return 2;
-      }
-      (a == "--jobs" ? void(jobs = int(x)) : void(timeout_s = x));
-    } else if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "beckon eval scenario: unknown option '" << a << "'\n" << kUsage;
-      return 2;
-    } else {
-      files.emplace_back(a);
-    }
-  }
-  if (files.empty()) {
-    std::cerr << kUsage;
-    return 2;
-  }
-  std::vector<Scenario> scenarios;
-  try {
-    for (const fs::path& f : files) {
-      scenarios.push_back(read_scenario(f));
-      scenarios.back().set.insert(scenarios.back().set.end(), extra_sets.begin(), extra_sets.end());
-    }
-  } catch (const ScenarioError& e) {
-    std::cerr << "beckon eval scenario: " << e.what() << "\n";
-    return 2;
-  }
-
+// Every case's result, in file order (cases run on `jobs` threads, each with a DDS domain).
+std::vector<Result> run_all(const ScenarioOptions& opt, const std::vector<Scenario>& scenarios) {
+  const bool json = opt.json, verbose = opt.verbose, show = opt.show, session = opt.session;
+  const int jobs = opt.jobs;
+  const double timeout_s = opt.timeout_s;
+  const fs::path &keep = opt.keep, &plot_dir = opt.plot_dir;
+  const std::string& only = opt.only;
   // Cases are reported as <scenario>/<case>; same-named files (generated sets) get their folder.
   std::map<const Scenario*, std::string> label;
   for (const Scenario& s : scenarios) {
@@ -317,6 +248,12 @@ int main(int argc, char** argv) {
     fs::remove_all(root, ec);
   }
 
+  return results;
+}
+
+// PASS/FAIL lines were printed as cases ended; this is the tally (or the one JSON object).
+int summarise(const ScenarioOptions& opt, const std::vector<Result>& results) {
+  const bool json = opt.json;
   std::map<std::string, std::pair<int, int>> groups;  // group -> (n, correct)
   int correct = 0;
   Json cases = Json::array();
@@ -365,3 +302,54 @@ int main(int argc, char** argv) {
   }
   return correct == n ? 0 : 1;
 }
+
+int run_scenarios(const ScenarioOptions& opt) {
+  std::vector<Scenario> scenarios;
+  try {
+    for (const fs::path& f : opt.files) {
+      scenarios.push_back(read_scenario(f));
+      scenarios.back().set.insert(scenarios.back().set.end(), opt.extra_sets.begin(), opt.extra_sets.end());
+    }
+  } catch (const ScenarioError& e) {
+    std::cerr << "beckon eval scenario: " << e.what() << "\n";
+    return cli::kBadInput;
+  }
+  return summarise(opt, run_all(opt, scenarios));
+}
+
+}  // namespace
+
+void add_scenario(CLI::App& eval, std::vector<Evaluator>& out) {
+  auto o = std::make_shared<ScenarioOptions>();
+  CLI::App* cmd = cli::subcommand(
+      eval, "scenario", "FILE... [--json] [--jobs N] [--keep DIR] [--verbose] [--timeout S] [options]",
+      "Runs each case of each scenario file: writes the case's audio track (speech at its times; `say`\n"
+      "spoken by espeak-ng) and skeleton track (clips and pointings at their times, the person standing\n"
+      "in between), runs the scenario's deployment on them with `--clock replay --bus-log`, and checks the\n"
+      "commands on beckon/command and the final odometry against the case's expectations.\n"
+      "Prints PASS/FAIL per case with what was heard, seen and executed, then n, correct and accuracy,\n"
+      "overall and per group (docs/scenarios.md describes the format).\n"
+      "Exit codes: 0 every case passed, 1 a case failed, 2 bad input (a scenario that cannot be read).");
+  cmd->add_option("FILE", o->files, "scenario files")->required();
+  cmd->add_flag("--json", o->json, "print exactly one JSON object: n, correct, accuracy, groups, cases");
+  cmd->add_option("--jobs", o->jobs,
+                  "cases run in parallel; each gets its own DDS domain through ROS_DOMAIN_ID, so the\n"
+                  "deployment's domain must follow it (the shipped ones do)")
+      ->type_name("N")
+      ->check(cli::between(1, 32));
+  cmd->add_option("--keep", o->keep, "keep each case's tracks, bus log and output in DIR/<scenario>/<case>")->type_name("DIR");
+  cmd->add_flag("--verbose", o->verbose, "print each failing case's deployment output");
+  cmd->add_option("--timeout", o->timeout_s, "seconds one case may take")->type_name("S")->check(cli::at_least(1));
+  cmd->add_option("--set", o->extra_sets, "one more --set for every run, after the scenario's own (to try a parameter)")
+      ->type_name("INST.PARAM=VALUE");
+  cmd->add_option("--case", o->only, "only the cases whose name contains TEXT")->type_name("TEXT");
+  cmd->add_flag("--show", o->show, "print what each case's deployment recognised and did (commands, the robot's poses)");
+  cmd->add_option("--plot", o->plot_dir, "write DIR/<scenario>/<case>.png: the robot's path with a marker per command")
+      ->type_name("DIR");
+  cmd->add_flag("--session", o->session,
+                "run each file's cases one after another in one deployment (5 s apart), as a person talks to a\n"
+                "robot for a while: the recognisers are warm, poses are not checked");
+  out.push_back({cmd, [o] { return run_scenarios(*o); }});
+}
+
+}  // namespace beckon::eval

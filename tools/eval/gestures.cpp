@@ -1,41 +1,37 @@
-// beckon-eval-gestures (run as `beckon eval gestures`): nearest-template DTW classification of
-// MSR Action3D clips, train/test folders or leave-one-subject-out inside one folder.
+// `beckon eval gestures`: nearest-template DTW classification of MSR Action3D clips, train/test
+// folders or leave-one-subject-out inside one folder.
 #include <algorithm>
 #include <chrono>
-#include <fstream>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "beckon/gesture/dtw.hpp"
+#include "beckon/gesture/features.hpp"
 #include "beckon/json.hpp"
 #include "beckon/plot/confusion.hpp"
 #include "beckon/plot/stats.hpp"
-#include "beckon/gesture/dtw.hpp"
-#include "beckon/gesture/features.hpp"
 #include "beckon/skeleton/msr_action3d.hpp"
+#include "eval.hpp"
 
-namespace fs = std::filesystem;
-using beckon::Json;
-using namespace beckon::gesture;
-using namespace beckon::skeleton;
-
+namespace beckon::eval {
 namespace {
 
-constexpr const char* kUsage =
-    R"(usage: beckon eval gestures (--train DIR --test DIR | --cross-subject DIR) [--format msr-action3d]
-                            [--json] [--plot PNG] [--band B] [--features hands|hands-elbows|arms|body]
-                            [--origin spine|shoulder-centre|hip-centre|head] [--no-center]
-                            [--velocity W] [--actions FILE]
-Classifies every test clip by its nearest training template under DTW (gesture.dtw's exact
-search) and prints n, correct, accuracy, per-class accuracy, the confusion matrix and the
-classification time per clip (p50, p95). --cross-subject: leave one subject out in turn.
---actions FILE: only the actions listed in an ActionSet file (its lines start with aAA_).
---plot PNG: the confusion matrix as a picture. Labels are the actions' names (high_arm_wave, ...).
-Exit codes: 0 done, 2 bad input (unreadable folder or clip, no clips).
-)";
+namespace fs = std::filesystem;
+using namespace gesture;
+using namespace skeleton;
+
+struct GestureOptions {
+  std::string train, test, cross, format = "msr-action3d", actions_file, plot;
+  bool json = false;
+  int band = -1;
+  FeatureOptions features;
+};
 
 struct Labelled {
   std::string label;
@@ -65,60 +61,27 @@ std::vector<Labelled> load(const fs::path& dir, const FeatureOptions& f, const s
   return out;
 }
 
-int run(int argc, char** argv) {
-  std::string train, test, cross, format = "msr-action3d", actions_file, plot_path;
-  bool json = false;
-  int band = -1;
-  FeatureOptions f;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--train") train = value();
-    else if (a == "--test") test = value();
-    else if (a == "--cross-subject") cross = value();
-    else if (a == "--format") format = value();
-    else if (a == "--band") band = std::stoi(value());
-    else if (a == "--actions") actions_file = value();
-    else if (a == "--plot") plot_path = value();
-    else if (a == "--velocity") f.velocity_weight = std::stof(value());
-    else if (a == "--no-center") f.center = false;
-    else if (a == "--origin") {
-      const std::string v = value();
-      if (v == "spine") f.origin = spine;
-      else if (v == "shoulder-centre") f.origin = shoulder_center;
-      else if (v == "hip-centre") f.origin = hip_center;
-      else if (v == "head") f.origin = head;
-      else throw std::invalid_argument("--origin: spine, shoulder-centre, hip-centre or head, not '" + v + "'");
-    }
-    else if (a == "--features") {
-      const std::string v = value();
-      if (v == "hands") f.set = FeatureSet::hands;
-      else if (v == "hands-elbows") f.set = FeatureSet::hands_elbows;
-      else if (v == "arms") f.set = FeatureSet::arms;
-      else if (v == "body") f.set = FeatureSet::body;
-      else throw std::invalid_argument("--features: hands or hands-elbows, not '" + v + "'");
-    } else if (a == "--json") json = true;
-    else if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else throw std::invalid_argument("unknown argument '" + a + "'");
-  }
-  if (format != "msr-action3d") throw std::invalid_argument("--format: only msr-action3d is known");
+// The action numbers of an ActionSet file (its lines start with aAA_); empty: every action.
+std::set<int> read_actions(const std::string& file) {
+  std::set<int> actions;
+  if (file.empty()) return actions;
+  std::ifstream in(file);
+  if (!in) throw std::invalid_argument(file + ": cannot read");
+  std::string line;
+  int a = 0;
+  while (std::getline(in, line))
+    if (std::sscanf(line.c_str(), "a%2d", &a) == 1) actions.insert(a);
+  return actions;
+}
+
+int run_gestures(const GestureOptions& o) {
+  const std::string &train = o.train, &test = o.test, &cross = o.cross, &plot_path = o.plot;
+  const bool json = o.json;
+  const int band = o.band;
+  const FeatureOptions& f = o.features;
   if (cross.empty() == (train.empty() || test.empty()))
     throw std::invalid_argument("give --cross-subject DIR, or --train DIR and --test DIR");
-  std::set<int> actions;
-  if (!actions_file.empty()) {
-    std::ifstream in(actions_file);
-    if (!in) throw std::invalid_argument(actions_file + ": cannot read");
-    std::string line;
-    int a = 0;
-    while (std::getline(in, line))
-      if (std::sscanf(line.c_str(), "a%2d", &a) == 1) actions.insert(a);
-  }
-
+  const std::set<int> actions = read_actions(o.actions_file);
   int skipped = 0;
   // Folds: (templates, queries).
   std::vector<std::pair<std::vector<Labelled>, std::vector<Labelled>>> folds;
@@ -215,17 +178,46 @@ int run(int argc, char** argv) {
   }
   return 0;
 }
-
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "beckon eval gestures: " << e.what() << "\n" << kUsage;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "beckon eval gestures: " << e.what() << "\n";
-    return 2;
-  }
+void add_gestures(CLI::App& eval, std::vector<Evaluator>& out) {
+  auto o = std::make_shared<GestureOptions>();
+  CLI::App* cmd = cli::subcommand(
+      eval, "gestures", "(--train DIR --test DIR | --cross-subject DIR) [--json] [--plot PNG] [options]",
+      "Classifies every test clip by its nearest training template under DTW (gesture.dtw's exact\n"
+      "search) and prints n, correct, accuracy, per-class accuracy, the confusion matrix and the\n"
+      "classification time per clip (p50, p95). --cross-subject: leave one subject out in turn.\n"
+      "Labels are the actions' names (high_arm_wave, ...).\n"
+      "Exit codes: 0 done, 2 bad input (unreadable folder or clip, no clips).");
+  cmd->add_option("--train", o->train, "folder of MSR Action3D clips to take templates from")->type_name("DIR");
+  cmd->add_option("--test", o->test, "folder of clips to classify")->type_name("DIR");
+  cmd->add_option("--cross-subject", o->cross, "one folder, leave one subject out in turn")->type_name("DIR");
+  cmd->add_option("--format", o->format, "clip format")->check(CLI::IsMember({"msr-action3d"}));
+  cmd->add_flag("--json", o->json, "print exactly one JSON object");
+  cmd->add_option("--plot", o->plot, "the confusion matrix as a picture")->type_name("PNG");
+  cmd->add_option("--band", o->band, "Sakoe-Chiba band (frames; -1 = none)")->check(cli::at_least(-1));
+  const std::map<std::string, FeatureSet> sets = {
+      {"hands", FeatureSet::hands}, {"hands-elbows", FeatureSet::hands_elbows}, {"arms", FeatureSet::arms}, {"body", FeatureSet::body}};
+  cmd->add_option("--features", o->features.set, "joints the features use")
+      ->transform(CLI::CheckedTransformer(sets, CLI::ignore_case));
+  const std::map<std::string, MsrJoint> origins = {
+      {"spine", spine}, {"shoulder-centre", shoulder_center}, {"hip-centre", hip_center}, {"head", head}};
+  cmd->add_option("--origin", o->features.origin, "joint positions are taken relative to")
+      ->transform(CLI::CheckedTransformer(origins, CLI::ignore_case));
+  cmd->add_flag("!--no-center", o->features.center, "keep each value's offset (no centring over the clip)");
+  cmd->add_option("--velocity", o->features.velocity_weight, "append the frame-to-frame change, times W")
+      ->type_name("W")
+      ->check(cli::at_least(0));
+  cmd->add_option("--actions", o->actions_file, "only the actions listed in an ActionSet file (its lines start with aAA_)")
+      ->type_name("FILE");
+  out.push_back({cmd, [o] {
+                   try {
+                     return run_gestures(*o);
+                   } catch (const std::exception& e) {
+                     std::cerr << "beckon eval gestures: " << e.what() << "\n";
+                     return cli::kBadInput;
+                   }
+                 }});
 }
+
+}  // namespace beckon::eval
