@@ -94,6 +94,7 @@ beckon_integration_test(Cli.EveryCommandsHelpExitsZeroWithItsUsage 60)
 beckon_integration_test(Cli.UnknownOptionsAndBadValuesExitTwoNamingThem 60)
 beckon_integration_test(Cli.AVerbIsAProgramFoundOnThePath 30)
 beckon_integration_test(Play.ARecordingPlaysBackOntoItsTopicsWithItsGaps 90)
+beckon_integration_test(Registry.ADeploymentLoadsOnlyThePluginsItNames 60)
 # 2. plugins and inspect
 beckon_integration_test(Plugins.ListsBundledTypes 30)
 beckon_integration_test(Plugins.JsonParsesAndAgreesWithTable 30)

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <set>
 
 #include "support/beckon_env.hpp"
 
@@ -125,6 +126,28 @@ TEST(Play, ARecordingPlaysBackOntoItsTopicsWithItsGaps) {
   const RunResult bad = beckon({"play", broken.string(), "--domain", domain}, dir);
   EXPECT_EQ(bad.exit.code, 2) << bad.description;
   EXPECT_TRUE(contains(bad.err, broken.string() + ":5:")) << bad.description;
+}
+
+// The demo names three plugin types: a run maps those three plugin libraries and no other (the
+// registry's cache says where each type is; only a new or changed library is opened to index it).
+TEST(Registry, ADeploymentLoadsOnlyThePluginsItNames) {
+  TempDir dir;
+  SpawnOptions options;
+  options.env = {"BECKON_REGISTRY=" + (dir / "registry.json").string(), "LD_DEBUG=files"};
+  const auto plugins_loaded = [&] {
+    const RunResult r = beckon({"run", kDemoConfig.string(), "--clock", "replay", "--duration", "0"}, dir, 60, options);
+    EXPECT_EQ(r.exit.code, 0) << r.description;
+    std::set<std::string> loaded;
+    for (const std::string& line : lines(r.err)) {
+      const auto at = line.find("calling init: ");
+      if (at != std::string::npos && contains(line, "/beckon/plugins/")) loaded.insert(fs::path(line.substr(at + 14)).filename());
+    }
+    return loaded;
+  };
+  const std::set<std::string> cold = plugins_loaded();  // indexes every library once
+  EXPECT_GT(cold.size(), 3u) << "the first run had to open every plugin library to index it";
+  const std::set<std::string> warm = plugins_loaded();
+  EXPECT_EQ(warm, (std::set<std::string>{"libbeckon_diffdrive_sim.so", "libbeckon_intent_keywords.so", "libbeckon_text_console.so"}));
 }
 
 }  // namespace

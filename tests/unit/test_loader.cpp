@@ -1,7 +1,11 @@
 // Loading plugin libraries: descriptors, ABI checks, broken libraries, duplicate types, and a
 // plugin whose constructor throws.
 #include <cmath>
+#include <fcntl.h>
+#include <sys/stat.h>
+
 #include <cstring>
+#include <fstream>
 
 #include "beckon/host/registry.hpp"
 #include "beckon/host/runtime.hpp"
@@ -237,6 +241,89 @@ TEST(Loader, TestPluginsAreNotOnTheDefaultSearchPath) {
   ::unsetenv("BECKON_PLUGIN_PATH");
   ASSERT_FALSE(with_env.empty());
   EXPECT_EQ(with_env.front(), plugin_dir());
+}
+
+// --- the lazy registry: an index of the search path, cached, loading only what is asked for ---
+
+// A folder of copies of test plugins (so files can be changed without touching the build's).
+class LazyRegistry : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (const char* stem : {"good", "throwing", "duplicate_a", "duplicate_b"})
+      fs::copy_file(plugin_file(stem), plugins_ / ("libbeckon_testplugin_" + std::string(stem) + ".so"));
+  }
+  host::Registry lazy() const { return host::Registry({plugins_}, cache_); }
+  fs::path copy(const char* stem) const { return fs::weakly_canonical(plugins_ / ("libbeckon_testplugin_" + std::string(stem) + ".so")); }
+
+  TempDir dir_;
+  const fs::path plugins_ = [this] {
+    fs::create_directories(dir_.path() / "plugins");
+    return dir_.path() / "plugins";
+  }();
+  const fs::path cache_ = dir_.path() / "cache" / "registry.json";
+};
+
+TEST_F(LazyRegistry, FindLoadsOnlyTheLibraryOfTheType) {
+  const host::Registry registry = lazy();
+  EXPECT_TRUE(registry.loaded_files().empty());  // nothing before a type is asked for
+  const host::PluginType* t = registry.find("test.throwing");
+  ASSERT_NE(t, nullptr);
+  EXPECT_EQ(t->library->path(), copy("throwing"));
+  EXPECT_EQ(registry.loaded_files(), std::vector<fs::path>{copy("throwing")});
+  // Its other types come with it; another library's types load it too.
+  EXPECT_NE(registry.find("test.good"), nullptr);
+  EXPECT_EQ(registry.loaded_files().size(), 2u);
+  EXPECT_EQ(registry.find("test.nothing"), nullptr);
+  EXPECT_TRUE(fs::exists(cache_)) << "the index was not cached";
+}
+
+TEST_F(LazyRegistry, ConflictsAndSuggestionsComeFromTheIndex) {
+  const host::Registry registry = lazy();
+  EXPECT_EQ(registry.find("test.duplicate"), nullptr);
+  const std::string c = registry.conflict("test.duplicate");
+  EXPECT_TRUE(contains(c, copy("duplicate_a").string()) && contains(c, copy("duplicate_b").string())) << c;
+  EXPECT_TRUE(registry.loaded_files().empty()) << "a conflict is known without loading either library";
+  const auto near = registry.nearest("test.thrwing");
+  ASSERT_FALSE(near.empty());
+  EXPECT_EQ(near[0], "test.throwing");
+  EXPECT_TRUE(registry.loaded_files().empty());
+}
+
+TEST_F(LazyRegistry, ACachedLibraryIsNotOpenedAgainUntilItChanges) {
+  lazy().find("test.good");  // builds the cache
+  ASSERT_TRUE(fs::exists(cache_));
+  // Garbage in place of the duplicate library, with the size and mtime the cache knows: a lazy
+  // registry that trusts its cache never opens it, so it reports no problem.
+  const fs::path file = copy("duplicate_a");
+  const auto size = fs::file_size(file);
+  struct stat before {};
+  ASSERT_EQ(::stat(file.c_str(), &before), 0);
+  fs::resize_file(file, 0);
+  { std::ofstream(file, std::ios::binary) << std::string(size, 'x'); }
+  const timespec times[2] = {before.st_atim, before.st_mtim};
+  ASSERT_EQ(::utimensat(AT_FDCWD, file.c_str(), times, 0), 0);
+  const host::Registry trusting = lazy();
+  EXPECT_NE(trusting.find("test.good"), nullptr);
+  EXPECT_TRUE(trusting.problems().empty()) << trusting.problems().front();
+  // Once its mtime changes it is indexed again, and found broken.
+  const timespec later[2] = {before.st_atim, {before.st_mtim.tv_sec + 10, 0}};
+  ASSERT_EQ(::utimensat(AT_FDCWD, file.c_str(), later, 0), 0);
+  const host::Registry fresh = lazy();
+  EXPECT_NE(fresh.find("test.good"), nullptr);
+  ASSERT_EQ(fresh.problems().size(), 1u);
+  EXPECT_TRUE(contains(fresh.problems()[0], file.string())) << fresh.problems()[0];
+  // The duplicate is gone with it: test.duplicate has one library now.
+  EXPECT_NE(fresh.find("test.duplicate"), nullptr);
+}
+
+TEST_F(LazyRegistry, AnUnreadableOrForeignCacheIsRebuilt) {
+  fs::create_directories(cache_.parent_path());
+  std::ofstream(cache_) << "{ not json";
+  EXPECT_NE(lazy().find("test.good"), nullptr);
+  std::ofstream(cache_) << R"({"host":"beckon 0.0.1, ABI 0.9","libraries":[{"file":"x","mtime_ns":1,"size":2,"types":["test.good"],"error":""}]})";
+  EXPECT_NE(lazy().find("test.good"), nullptr);
+  // Without a cache file at all (BECKON_REGISTRY set empty) it still works, indexing each time.
+  EXPECT_NE(host::Registry({plugins_}, {}).find("test.good"), nullptr);
 }
 
 class LoaderRuntime : public ::testing::Test {
