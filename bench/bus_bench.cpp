@@ -154,15 +154,15 @@ std::optional<Json> read_json(const fs::path& p) {
   const std::string text = read_text(p);
   if (text.empty()) return std::nullopt;
   try {
-    return Json::parse(text);
+    return beckon::json::parse(text);
   } catch (const std::exception&) {
     return std::nullopt;
   }
 }
 
 double num(const Json& j, std::string_view key) {
-  const Json* v = j.find(key);
-  return v && v->is_number() ? v->as_double() : std::nan("");
+  const Json* v = beckon::json::find(j, key);
+  return v && v->is_number() ? beckon::json::to_double(*v) : std::nan("");
 }
 
 std::string fmt(double v, int precision = 1) {
@@ -344,9 +344,9 @@ struct Bench {
       l.note = "no results";
       return l;
     }
-    const Json* rtt = r->find("rtt");
-    const Json* complete = r->find("complete");
-    l.ok = rtt && complete && complete->is_bool() && complete->as_bool();
+    const Json* rtt = beckon::json::find(*r, "rtt");
+    const Json* complete = beckon::json::find(*r, "complete");
+    l.ok = rtt && complete && complete->is_boolean() && beckon::json::to_bool(*complete);
     if (rtt) {
       l.p50_rtt = num(*rtt, "p50_us");
       l.p90_rtt = num(*rtt, "p90_us");
@@ -356,7 +356,7 @@ struct Bench {
       l.count = static_cast<long long>(num(*rtt, "count"));
     }
     l.handshake_ms = num(*r, "handshake_ms");
-    if (const Json* p = r->find("problem"); p && p->is_string()) l.note = p->as_string();
+    if (const Json* p = beckon::json::find(*r, "problem"); p && p->is_string()) l.note = beckon::json::to_string(*p);
     return l;
   }
 
@@ -429,8 +429,8 @@ struct Bench {
     t.send_rate = t.sent / num(*pr, "run_s");
     const double span_s = (num(*sr, "last_ns") - num(*sr, "first_ns")) / 1e9;
     t.recv_rate = span_s > 0 ? t.received / span_s : NAN;
-    const Json* complete = pr->find("complete");
-    t.ok = ran && complete && complete->is_bool() && complete->as_bool();
+    const Json* complete = beckon::json::find(*pr, "complete");
+    t.ok = ran && complete && complete->is_boolean() && beckon::json::to_bool(*complete);
     return t;
   }
 

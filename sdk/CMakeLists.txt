@@ -24,14 +24,14 @@ target_include_directories(beckon_msgs PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(beckon_msgs PUBLIC CycloneDDS::ddsc)
+target_link_libraries(beckon_msgs PUBLIC CycloneDDS::ddsc nlohmann_json::nlohmann_json)
 target_compile_options(beckon_msgs PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${BECKON_WARNINGS}>)
 set_target_properties(beckon_msgs PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 1 EXPORT_NAME msgs)
 
 # The plugin SDK is header-only over the C ABI and the message library.
 add_library(beckon_sdk INTERFACE)
 add_library(beckon::sdk ALIAS beckon_sdk)
-target_link_libraries(beckon_sdk INTERFACE beckon_msgs CycloneDDS::ddsc)
+target_link_libraries(beckon_sdk INTERFACE beckon_msgs CycloneDDS::ddsc nlohmann_json::nlohmann_json)
 target_compile_features(beckon_sdk INTERFACE cxx_std_20)
 set_target_properties(beckon_sdk PROPERTIES EXPORT_NAME sdk)
 

@@ -214,7 +214,7 @@ class BenchPing : public beckon::Plugin {
       r["rtt"] = std::move(rtt);
       r["stalls"] = beckon::Json(static_cast<long long>(stalls_));
     }
-    const std::string text = r.dump();
+    const std::string text = beckon::json::dump(r);
     if (results_.empty()) {
       log_info("results: ", text);
       return;

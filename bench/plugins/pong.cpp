@@ -64,7 +64,7 @@ class BenchPong : public beckon::Plugin {
     r["max_seq"] = beckon::Json(static_cast<long long>(max_seq_));
     r["first_ns"] = beckon::Json(static_cast<long long>(first_ns_));
     r["last_ns"] = beckon::Json(static_cast<long long>(last_ns_));
-    const std::string text = r.dump();
+    const std::string text = beckon::json::dump(r);
     if (results_.empty()) {
       log_info("results: ", text);
       return;

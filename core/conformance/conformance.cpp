@@ -37,14 +37,14 @@ class TempDir : public files::TempDir {
 };
 
 // YAML for a JSON value (JSON is YAML, strings quoted so they stay strings).
-std::string yaml_of(const Json& v) { return v.dump(); }
+std::string yaml_of(const Json& v) { return json::dump(v); }
 
 // The parameters a check instance runs with: defaults, and the examples of required ones.
 std::map<std::string, Json> base_params(const beckon_type_desc& d) {
   std::map<std::string, Json> params;
   for (std::uint32_t i = 0; i < d.n_params; ++i) {
     const beckon_param_desc& p = d.params[i];
-    if (p.required && p.example_json) params[p.name] = Json::parse(p.example_json);
+    if (p.required && p.example_json) params[p.name] = json::parse(p.example_json);
   }
   return params;
 }
@@ -90,7 +90,7 @@ CheckResult check_descriptor(const beckon_type_desc& d) {
     for (const char* text : {p.default_json, p.example_json}) {
       if (!text) continue;
       try {
-        const std::string why = host::check_param_value(p, Json::parse(text));
+        const std::string why = host::check_param_value(p, json::parse(text));
         if (!why.empty()) problems.push_back("parameter '" + n + "': its own default/example is invalid: " + why);
       } catch (const JsonError& e) {
         problems.push_back("parameter '" + n + "': default/example is not JSON: " + e.what());
@@ -273,18 +273,19 @@ struct InputWriters {
 
 // Zero numbers become NaN, strings become long garbage: what a broken sender might send.
 Json hostile(const Json& shape) {
-  switch (shape.kind()) {
-    case Json::Kind::real: return Json("NaN");
-    case Json::Kind::integer: return shape;
-    case Json::Kind::string: return Json(std::string(4096, '\x7f') + "\"\\{}");
-    case Json::Kind::array: {
+  switch (shape.type()) {
+    case Json::value_t::number_float: return Json("NaN");
+    case Json::value_t::number_integer:
+    case Json::value_t::number_unsigned: return shape;
+    case Json::value_t::string: return Json(std::string(4096, '\x7f') + "\"\\{}");
+    case Json::value_t::array: {
       Json out = Json::array();
-      for (const Json& item : shape.as_array()) out.push_back(hostile(item));
+      for (const Json& item : json::to_array(shape)) out.push_back(hostile(item));
       return out;
     }
-    case Json::Kind::object: {
+    case Json::value_t::object: {
       Json out = Json::object();
-      for (const auto& [k, v] : shape.as_object()) out[k] = hostile(v);
+      for (const auto& [k, v] : json::to_object(shape)) out[k] = hostile(v);
       return out;
     }
     default: return shape;

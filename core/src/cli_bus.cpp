@@ -191,7 +191,7 @@ int echo(const BusOptions& bus, const std::string& topic_name, std::optional<lon
     const dds_return_t n = dds_take(reader.get(), samples, infos, 16, 16);
     for (dds_return_t i = 0; i < n && (!count || printed < *count); ++i) {
       if (!infos[i].valid_data) continue;
-      std::cout << type->to_json(samples[i]).dump() << "\n" << std::flush;
+      std::cout << json::dump(type->to_json(samples[i])) << "\n" << std::flush;
       ++printed;
     }
     if (n > 0) dds_return_loan(reader.get(), samples, n);
@@ -212,7 +212,7 @@ int pub(const BusOptions& bus, const std::string& topic_name, const std::string&
   if (!type) return kBadInput;
   Json json;
   try {
-    json = Json::parse(json_text);
+    json = json::parse(json_text);
   } catch (const JsonError& e) {
     std::cerr << "beckon pub: the sample is not valid JSON: " << e.what() << "\n";
     return kBadInput;

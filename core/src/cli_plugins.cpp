@@ -35,7 +35,7 @@ int list_plugins(bool json) {
       o["library"] = Json(t.library->path().string());
       list.push_back(std::move(o));
     }
-    std::cout << list.dump() << "\n";
+    std::cout << json::dump(list) << "\n";
   } else {
     std::cout << std::left << std::setw(28) << "TYPE" << std::setw(12) << "KIND" << std::setw(10) << "VERSION"
               << "LIBRARY\n";
@@ -132,7 +132,7 @@ int check(const std::string& target, bool json) {
       out.push_back(std::move(o));
       all = all && r.passed();
     }
-    std::cout << out.dump() << "\n";
+    std::cout << json::dump(out) << "\n";
   } else {
     for (const auto& r : reports) {
       std::cout << r.type_name << " (" << r.library << ")\n";

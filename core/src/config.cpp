@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <regex>
@@ -218,10 +219,10 @@ void read_file(const fs::path& file, bool is_main, RawConfig& raw, Deployment& o
     }
     if (const YAML::Node v = root["domain"]) {
       const auto j = to_json(v, src, errors);
-      if (j && (!j->is_integer() || j->as_int() < 0 || j->as_int() > 232))
+      if (j && (!j->is_number_integer() || json::to_int(*j) < 0 || json::to_int(*j) > 232))
         errors.error(src, v, "domain must be an integer from 0 to 232");
       else if (j)
-        out.domain = static_cast<int>(j->as_int());
+        out.domain = static_cast<int>(json::to_int(*j));
     }
     if (const YAML::Node v = root["clock"]) {
       const auto s = scalar_string(v, src, errors, "clock");
@@ -231,10 +232,10 @@ void read_file(const fs::path& file, bool is_main, RawConfig& raw, Deployment& o
     }
     if (const YAML::Node v = root["linger"]) {
       const auto j = to_json(v, src, errors);
-      if (j && (!j->is_number() || j->as_double() < 0 || j->as_double() > 3600))
+      if (j && (!j->is_number() || json::to_double(*j) < 0 || json::to_double(*j) > 3600))
         errors.error(src, v, "linger must be a number of seconds from 0 to 3600");
       else if (j)
-        out.linger_s = j->as_double();
+        out.linger_s = json::to_double(*j);
     }
   } else {
     for (const char* key : {"name", "domain", "clock", "linger"})
@@ -329,7 +330,7 @@ std::optional<Json> convert_param(const beckon_param_desc& desc, const RawParam&
     errors.error(raw.src, raw.node, "parameter '" + std::string(desc.name) + "': " + problem);
     return std::nullopt;
   }
-  if (desc.type == BECKON_PARAM_DOUBLE && value->is_integer()) value = Json(value->as_double());
+  if (desc.type == BECKON_PARAM_DOUBLE && value->is_number_integer()) value = Json(json::to_double(*value));
   return value;
 }
 
@@ -358,17 +359,17 @@ std::optional<QosOverride> convert_qos(const RawQos& raw, Collector& errors) {
   }
   if (const YAML::Node v = raw.value["depth"]) {
     const auto j = to_json(v, raw.src, errors);
-    if (j && j->is_integer() && j->as_int() >= 1 && j->as_int() <= 100000) q.depth = static_cast<int>(j->as_int());
+    if (j && j->is_number_integer() && json::to_int(*j) >= 1 && json::to_int(*j) <= 100000) q.depth = static_cast<int>(json::to_int(*j));
     else if (j) { errors.error(raw.src, v, "depth must be an integer from 1 to 100000"); ok = false; }
   }
   if (const YAML::Node v = raw.value["lifespan_ms"]) {
     const auto j = to_json(v, raw.src, errors);
-    if (j && j->is_number() && j->as_double() >= 0) q.lifespan_ms = j->as_double();
+    if (j && j->is_number() && json::to_double(*j) >= 0) q.lifespan_ms = json::to_double(*j);
     else if (j) { errors.error(raw.src, v, "lifespan_ms must be a number >= 0 (0 = no lifespan)"); ok = false; }
   }
   if (const YAML::Node v = raw.value["liveliness_ms"]) {
     const auto j = to_json(v, raw.src, errors);
-    if (j && j->is_number() && j->as_double() >= 0 && j->as_double() <= 3.6e6) q.liveliness_ms = j->as_double();
+    if (j && j->is_number() && json::to_double(*j) >= 0 && json::to_double(*j) <= 3.6e6) q.liveliness_ms = json::to_double(*j);
     else if (j) { errors.error(raw.src, v, "liveliness_ms must be a number from 0 to 3600000 (0 = no lease)"); ok = false; }
   }
   return ok ? std::optional<QosOverride>(q) : std::nullopt;
@@ -387,7 +388,7 @@ struct Endpoint {
 std::string check_param_value(const beckon_param_desc& desc, const Json& value) {
   const auto type_error = [&] {
     return "expected " + std::string(param_type_name(desc.type)) + ", got " +
-           std::string(Json::kind_name(value.kind())) + (value.is_string() ? " '" + value.as_string() + "'" : "");
+           std::string(json::kind_name(value)) + (value.is_string() ? " '" + json::to_string(value) + "'" : "");
   };
   const bool has_range = !std::isnan(desc.min) || !std::isnan(desc.max);
   const auto range_error = [&](double x) -> std::string {
@@ -410,24 +411,24 @@ std::string check_param_value(const beckon_param_desc& desc, const Json& value) 
   };
   switch (desc.type) {
     case BECKON_PARAM_BOOL:
-      return value.is_bool() ? std::string() : type_error();
+      return value.is_boolean() ? std::string() : type_error();
     case BECKON_PARAM_INT:
-      if (!value.is_integer()) return type_error();
-      return has_range ? range_error(static_cast<double>(value.as_int())) : std::string();
+      if (!value.is_number_integer()) return type_error();
+      return has_range ? range_error(static_cast<double>(json::to_int(value))) : std::string();
     case BECKON_PARAM_DOUBLE:
       if (!value.is_number()) return type_error();
-      if (!std::isfinite(value.as_double())) return "value must be finite";
-      return has_range ? range_error(value.as_double()) : std::string();
+      if (!std::isfinite(json::to_double(value))) return "value must be finite";
+      return has_range ? range_error(json::to_double(value)) : std::string();
     case BECKON_PARAM_STRING:
     case BECKON_PARAM_PATH:
       if (!value.is_string()) return type_error();
-      return allowed_error(value.as_string());
+      return allowed_error(json::to_string(value));
     case BECKON_PARAM_LIST:
       if (!value.is_array()) return type_error();
       if (desc.allowed)
-        for (const Json& item : value.as_array()) {
+        for (const Json& item : json::to_array(value)) {
           if (!item.is_string()) return "list items must be strings";
-          if (auto e = allowed_error(item.as_string()); !e.empty()) return e;
+          if (auto e = allowed_error(json::to_string(item)); !e.empty()) return e;
         }
       return {};
     case BECKON_PARAM_MAP:
@@ -549,7 +550,7 @@ Deployment load_deployment(const fs::path& file, const Registry& registry,
                      "instance '" + *name + "' must set required parameter '" + pd.name + "' (" +
                          std::string(param_type_name(pd.type)) + ": " + (pd.description ? pd.description : "") + ")");
       } else if (pd.default_json) {
-        inst.params[pd.name] = Json::parse(pd.default_json);
+        inst.params[pd.name] = json::parse(pd.default_json);
       } else {
         inst.params[pd.name] = Json();
       }

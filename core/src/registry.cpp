@@ -200,12 +200,12 @@ const std::vector<Registry::Indexed>& Registry::index() const {
     std::stringstream text;
     text << in.rdbuf();
     try {
-      const Json j = Json::parse(text.str());
-      if (j.at("host").as_string() == cache_stamp()) {
-        for (const Json& e : j.at("libraries").as_array()) {
-          Indexed lib{e.at("file").as_string(), e.at("mtime_ns").as_int(), static_cast<std::uintmax_t>(e.at("size").as_int()),
-                      {}, e.at("error").as_string()};
-          for (const Json& t : e.at("types").as_array()) lib.types.push_back(t.as_string());
+      const Json j = json::parse(text.str());
+      if (json::to_string(json::at(j, "host")) == cache_stamp()) {
+        for (const Json& e : json::to_array(json::at(j, "libraries"))) {
+          Indexed lib{json::to_string(json::at(e, "file")), json::to_int(json::at(e, "mtime_ns")), static_cast<std::uintmax_t>(json::to_int(json::at(e, "size"))),
+                      {}, json::to_string(json::at(e, "error"))};
+          for (const Json& t : json::to_array(json::at(e, "types"))) lib.types.push_back(json::to_string(t));
           cached[lib.file.string()] = std::move(lib);
         }
         cache_current = true;
@@ -271,7 +271,7 @@ const std::vector<Registry::Indexed>& Registry::index() const {
     try {
       std::error_code ec;
       fs::create_directories(cache_.parent_path(), ec);
-      files::write_atomically(cache_, j.dump() + "\n");
+      files::write_atomically(cache_, json::dump(j) + "\n");
     } catch (const files::FileError&) {
       // An unwritable cache only costs the next run this indexing again.
     }

@@ -235,7 +235,7 @@ class CallbackScope {
 };
 
 Instance::Instance(const ResolvedInstance& config, Runtime& runtime) : config_(config), runtime_(runtime) {
-  for (const auto& [key, value] : config_.params) param_text_[key] = value.dump();
+  for (const auto& [key, value] : config_.params) param_text_[key] = json::dump(value);
   for (const ResolvedPort& p : config_.ports) {
     topic_of_port_[p.port] = p.topic;
     qos_of_port_[p.port] = make_qos(p.qos_class, runtime_.qos_override(p.topic), p.direction);

@@ -99,6 +99,12 @@ template <class T>
 concept Reflected = requires { sizeof(Fields<T>); };
 
 // --- to JSON -----------------------------------------------------------------------------
+// JSON has no literal for NaN and infinities: they are written as the strings the decoder reads.
+Json number_json(double value) {
+  if (std::isfinite(value)) return Json(value);
+  return Json(std::isnan(value) ? "NaN" : value > 0 ? "Infinity" : "-Infinity");
+}
+
 struct Encoder {
   Json out = Json::object();
 
@@ -109,7 +115,7 @@ struct Encoder {
     } else if constexpr (std::is_same_v<T, bool>) {
       return Json(value);
     } else if constexpr (std::is_floating_point_v<T>) {
-      return Json(static_cast<double>(value));
+      return number_json(static_cast<double>(value));
     } else if constexpr (std::is_integral_v<T>) {
       return Json(value);
     } else if constexpr (DdsSequence<T>) {
@@ -140,32 +146,32 @@ struct Decoder {
   std::string path;
 
   template <class T>
-  static void decode(const Json& json, T& value, const std::string& where) {
+  static void decode(const Json& j, T& value, const std::string& where) {
     try {
       if constexpr (std::is_same_v<T, char*>) {
-        assign(value, json.as_string());
+        assign(value, json::to_string(j));
       } else if constexpr (std::is_same_v<T, bool>) {
-        value = json.as_bool();
+        value = json::to_bool(j);
       } else if constexpr (std::is_floating_point_v<T>) {
         // NaN/Inf arrive as strings (JSON has no literal for them) so tests can send them.
-        if (json.is_string()) {
-          const std::string& s = json.as_string();
+        if (j.is_string()) {
+          const std::string& s = json::to_string(j);
           if (s == "NaN") value = std::nan("");
           else if (s == "Infinity") value = INFINITY;
           else if (s == "-Infinity") value = -INFINITY;
-          else throw JsonError("expected a number, got string");
+          else throw json::Invalid("expected a number, got string");
         } else {
-          value = static_cast<T>(json.as_double());
+          value = static_cast<T>(json::to_double(j));
         }
       } else if constexpr (std::is_integral_v<T>) {
-        const std::int64_t i = json.as_int();
+        const std::int64_t i = json::to_int(j);
         if (i < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
             (i > 0 && static_cast<std::uint64_t>(i) > std::numeric_limits<T>::max()))
-          throw JsonError("integer out of range");
+          throw json::Invalid("integer out of range");
         value = static_cast<T>(i);
       } else if constexpr (DdsSequence<T>) {
         using Elem = std::remove_pointer_t<decltype(value._buffer)>;
-        const JsonArray& arr = json.as_array();
+        const Json::array_t& arr = json::to_array(j);
         if (arr.empty()) return;
         value._buffer = static_cast<Elem*>(dds_alloc(sizeof(Elem) * arr.size()));  // zeroed
         value._maximum = static_cast<std::uint32_t>(arr.size());
@@ -175,30 +181,28 @@ struct Decoder {
           decode(arr[i], value._buffer[i], where + "[" + std::to_string(i) + "]");
         }
       } else if constexpr (std::is_array_v<T>) {
-        const JsonArray& arr = json.as_array();
+        const Json::array_t& arr = json::to_array(j);
         constexpr std::size_t n = std::extent_v<T>;
         if (arr.size() != n)
-          throw JsonError("expected " + std::to_string(n) + " elements, got " +
-                          std::to_string(arr.size()));
-        for (std::size_t i = 0; i < n; ++i)
-          decode(arr[i], value[i], where + "[" + std::to_string(i) + "]");
+          throw json::Invalid("expected " + std::to_string(n) + " elements, got " + std::to_string(arr.size()));
+        for (std::size_t i = 0; i < n; ++i) decode(arr[i], value[i], where + "[" + std::to_string(i) + "]");
       } else {
-        if (!json.is_object()) throw JsonError("expected an object");
-        Decoder nested{json, where};
+        if (!j.is_object()) throw json::Invalid("expected an object");
+        Decoder nested{j, where};
         Fields<T>::visit(nested, value);
         // Every member given must be a field: a typo must not be silently ignored.
-        for (const auto& [key, unused] : json.as_object()) {
+        for (const auto& [key, unused] : json::to_object(j)) {
           (void)unused;
           KnownField check{key};
           T probe{};
           Fields<T>::visit(check, probe);
-          if (!check.found) throw JsonError("unknown field '" + key + "'");
+          if (!check.found) throw json::Invalid("unknown field '" + key + "'");
         }
       }
     } catch (const JsonError& e) {
       const std::string msg = e.what();
       if (msg.rfind("field ", 0) == 0) throw;  // already located deeper down
-      throw JsonError("field " + (where.empty() ? std::string("<sample>") : where) + ": " + msg);
+      throw json::Invalid("field " + (where.empty() ? std::string("<sample>") : where) + ": " + msg);
     }
   }
 
@@ -214,7 +218,7 @@ struct Decoder {
   template <class T>
   void operator()(const char* name, T& member) {
     const std::string where = path.empty() ? std::string(name) : path + "." + name;
-    if (const Json* j = in.find(name)) {
+    if (const Json* j = json::find(in, name)) {
       decode(*j, member, where);
     } else if constexpr (std::is_same_v<T, char*>) {
       assign(member, "");  // absent strings are empty, never null
@@ -252,9 +256,7 @@ TypeSupport make_support() {
       MsgTraits<T>::name,
       MsgTraits<T>::descriptor(),
       [](const void* sample) { return Encoder::encode(*static_cast<const T*>(sample)); },
-      [](const Json& json, void* sample) {
-        Decoder::decode(json, *static_cast<T*>(sample), std::string());
-      },
+      [](const Json& j, void* sample) { Decoder::decode(j, *static_cast<T*>(sample), std::string()); },
       [](const void* sample) {
         FiniteCheck c;
         c.check(*static_cast<const T*>(sample));

@@ -83,9 +83,9 @@ TEST(Bus, EchoPubRoundTripWithType) {
   EXPECT_EQ(e->code, 0) << "echo got no sample\n" << echo.describe() << pub.description;
   const auto got = samples(echo);
   ASSERT_EQ(got.size(), 1u) << echo.describe();
-  EXPECT_EQ(string_at(got[0], "action"), "forward") << got[0].dump();
-  EXPECT_EQ(number_at(got[0], "confidence"), 0.9) << got[0].dump();
-  EXPECT_EQ(string_at(got[0], "text"), "") << "fields left out are empty: " << got[0].dump();
+  EXPECT_EQ(string_at(got[0], "action"), "forward") << json::dump(got[0]);
+  EXPECT_EQ(number_at(got[0], "confidence"), 0.9) << json::dump(got[0]);
+  EXPECT_EQ(string_at(got[0], "text"), "") << "fields left out are empty: " << json::dump(got[0]);
 }
 
 // Without --type, pub takes the type from the reader it finds on the domain.
@@ -104,9 +104,9 @@ TEST(Bus, EchoPubRoundTripTypeFromDomain) {
   const auto got = samples(echo);
   ASSERT_EQ(got.size(), 3u) << echo.describe();
   for (const Json& j : got) {
-    EXPECT_EQ(string_at(j, "action"), "left") << j.dump();
-    ASSERT_TRUE(j.find("slots") && j.find("slots")->is_array() && j.find("slots")->size() == 1) << j.dump();
-    EXPECT_EQ(string_at(j.find("slots")->as_array()[0], "value"), "45") << j.dump();
+    EXPECT_EQ(string_at(j, "action"), "left") << json::dump(j);
+    ASSERT_TRUE(json::find(j, "slots") && json::find(j, "slots")->is_array() && json::find(j, "slots")->size() == 1) << json::dump(j);
+    EXPECT_EQ(string_at(json::to_array(*json::find(j, "slots"))[0], "value"), "45") << json::dump(j);
   }
 }
 
@@ -144,8 +144,8 @@ TEST(Bus, TwoProcessesCommandsMoveTheRobot) {
   // The robot is up, at the origin and at rest, before anyone commands it.
   ASSERT_TRUE(wait_until([&] { return samples(odom).size() >= 5; }, 30)) << odom.describe() << backend.describe();
   for (const Json& j : samples(odom)) {
-    EXPECT_EQ(number_at(j, "x"), 0.0) << j.dump();
-    EXPECT_EQ(number_at(j, "linear"), 0.0) << j.dump();
+    EXPECT_EQ(number_at(j, "x"), 0.0) << json::dump(j);
+    EXPECT_EQ(number_at(j, "linear"), 0.0) << json::dump(j);
   }
 
   Process console(beckon_argv({"run", front}), dir.path(), SpawnOptions{{}, true, {}});
@@ -162,8 +162,8 @@ TEST(Bus, TwoProcessesCommandsMoveTheRobot) {
   // It went forward: +x, no sideways drift, no turn.
   const auto moving = last_sample(odom);
   ASSERT_TRUE(moving);
-  EXPECT_NEAR(number_at(*moving, "y").value_or(1e9), 0.0, 1e-6) << moving->dump();
-  EXPECT_NEAR(number_at(*moving, "yaw").value_or(1e9), 0.0, 1e-6) << moving->dump();
+  EXPECT_NEAR(number_at(*moving, "y").value_or(1e9), 0.0, 1e-6) << json::dump(*moving);
+  EXPECT_NEAR(number_at(*moving, "yaw").value_or(1e9), 0.0, 1e-6) << json::dump(*moving);
   EXPECT_TRUE(contains(console.out(), "go forward")) << console.describe();
   EXPECT_TRUE(contains(backend.out(), "forward")) << "the backend logs the goal\n" << backend.describe();
 
@@ -220,11 +220,11 @@ void signal_stops_robot(int sig, int domain_number) {
   // The last odometry the backend published (its own bus log, and a separate process) is at rest.
   std::optional<Json> last_logged;
   for (const Json& line : json_lines(read_file(bus_log)))
-    if (string_at(line, "topic") == "beckon/odom") last_logged = *line.find("data");
+    if (string_at(line, "topic") == "beckon/odom") last_logged = *json::find(line, "data");
   ASSERT_TRUE(last_logged) << read_file(bus_log);
-  EXPECT_EQ(number_at(*last_logged, "linear"), 0.0) << last_logged->dump();
-  EXPECT_EQ(number_at(*last_logged, "angular"), 0.0) << last_logged->dump();
-  EXPECT_GT(number_at(*last_logged, "x").value_or(0), 0.0) << "it had moved: " << last_logged->dump();
+  EXPECT_EQ(number_at(*last_logged, "linear"), 0.0) << json::dump(*last_logged);
+  EXPECT_EQ(number_at(*last_logged, "angular"), 0.0) << json::dump(*last_logged);
+  EXPECT_GT(number_at(*last_logged, "x").value_or(0), 0.0) << "it had moved: " << json::dump(*last_logged);
 
   const bool at_rest = wait_until(
       [&] {
@@ -233,7 +233,7 @@ void signal_stops_robot(int sig, int domain_number) {
       },
       10);
   EXPECT_TRUE(at_rest) << "the last odometry seen by another process has velocity\n"
-                       << (before ? before->dump() : "") << "\n"
+                       << (before ? json::dump(*before) : "") << "\n"
                        << odom.describe();
   finish(odom);
 }
@@ -287,8 +287,8 @@ TEST(Bus, RosStringSentenceBecomesIntent) {
       << intents.describe() << host.describe() << pub.description;
   for (const Json& j : samples(intents))
     if (forward(j)) {
-      EXPECT_EQ(string_at(j, "text"), "go forward") << j.dump();
-      EXPECT_GT(number_at(j, "confidence").value_or(0), 0.0) << j.dump();
+      EXPECT_EQ(string_at(j, "text"), "go forward") << json::dump(j);
+      EXPECT_GT(number_at(j, "confidence").value_or(0), 0.0) << json::dump(j);
     }
   EXPECT_TRUE(contains(host.out(), "go forward")) << "the console logs what it received\n" << host.describe();
 
@@ -331,8 +331,8 @@ TEST(Bus, CmdVelTwistDrivesAndWatchdogStops) {
   EXPECT_TRUE(contains(host.out(), "cmd_vel silent")) << host.describe();
   const auto last = last_sample(odom);
   ASSERT_TRUE(last);
-  EXPECT_GT(number_at(*last, "x").value_or(0), 0.0) << last->dump();
-  EXPECT_GT(number_at(*last, "yaw").value_or(0), 0.0) << "counter-clockwise turn: " << last->dump();
+  EXPECT_GT(number_at(*last, "x").value_or(0), 0.0) << json::dump(*last);
+  EXPECT_GT(number_at(*last, "yaw").value_or(0), 0.0) << "counter-clockwise turn: " << json::dump(*last);
   host.send_signal(SIGTERM);
   const auto e = host.wait(20);
   ASSERT_TRUE(e) << host.describe();

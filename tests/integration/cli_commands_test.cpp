@@ -119,7 +119,7 @@ TEST(Play, ARecordingPlaysBackOntoItsTopicsWithItsGaps) {
   EXPECT_EQ(e->code, 0) << echo.describe() << play.description;
   const std::vector<Json> got = json_lines(echo.out());
   ASSERT_EQ(got.size(), 3u) << echo.describe();
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(string_at(got[i], "action"), actions[i]) << got[i].dump();
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(string_at(got[i], "action"), actions[i]) << json::dump(got[i]);
 
   // A broken line is named, and nothing is sent.
   const fs::path broken = dir.write("broken.jsonl", recording + "{\"t\": 5, \"topic\": \n");

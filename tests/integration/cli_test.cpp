@@ -247,15 +247,15 @@ TEST(Plugins, JsonParsesAndAgreesWithTable) {
   const RunResult r = beckon({"plugins", "--json"}, dir);
   ASSERT_EQ(r.exit.code, 0) << r.description;
   Json list;
-  ASSERT_NO_THROW(list = Json::parse(r.out)) << r.description;
+  ASSERT_NO_THROW(list = json::parse(r.out)) << r.description;
   ASSERT_TRUE(list.is_array()) << r.out;
   std::map<std::string, std::string> kinds;
-  for (const Json& o : list.as_array()) {
-    ASSERT_TRUE(o.is_object()) << o.dump();
+  for (const Json& o : json::to_array(list)) {
+    ASSERT_TRUE(o.is_object()) << json::dump(o);
     for (const char* key : {"type", "kind", "version", "library"})
-      ASSERT_TRUE(string_at(o, key)) << "missing or non-string '" << key << "' in " << o.dump();
-    EXPECT_TRUE(fs::exists(*string_at(o, "library"))) << o.dump();
-    EXPECT_TRUE(std::regex_match(*string_at(o, "version"), std::regex(R"([0-9]+\.[0-9]+\.[0-9]+.*)"))) << o.dump();
+      ASSERT_TRUE(string_at(o, key)) << "missing or non-string '" << key << "' in " << json::dump(o);
+    EXPECT_TRUE(fs::exists(*string_at(o, "library"))) << json::dump(o);
+    EXPECT_TRUE(std::regex_match(*string_at(o, "version"), std::regex(R"([0-9]+\.[0-9]+\.[0-9]+.*)"))) << json::dump(o);
     kinds[*string_at(o, "type")] = *string_at(o, "kind");
   }
   for (const BundledType& t : kBundled) {

@@ -29,7 +29,7 @@ std::set<std::string> passed_types(const RunResult& r) {
   std::set<std::string> types;
   Json reports;
   try {
-    reports = Json::parse(r.out);
+    reports = json::parse(r.out);
   } catch (const JsonError& e) {
     ADD_FAILURE() << "check --json is not JSON: " << e.what() << "\n" << r.description;
     return types;
@@ -38,16 +38,16 @@ std::set<std::string> passed_types(const RunResult& r) {
     ADD_FAILURE() << "no report\n" << r.description;
     return types;
   }
-  for (const Json& rep : reports.as_array()) {
+  for (const Json& rep : json::to_array(reports)) {
     const std::string type = string_at(rep, "type").value_or("?");
-    const Json* passed = rep.find("passed");
-    EXPECT_TRUE(passed && passed->is_bool() && passed->as_bool()) << type << " is not conformant\n" << r.description;
-    const Json* checks = rep.find("checks");
+    const Json* passed = json::find(rep, "passed");
+    EXPECT_TRUE(passed && passed->is_boolean() && json::to_bool(*passed)) << type << " is not conformant\n" << r.description;
+    const Json* checks = json::find(rep, "checks");
     EXPECT_TRUE(checks && checks->is_array() && checks->size() >= 3) << type << ": too few checks\n" << r.description;
     if (checks && checks->is_array())
-      for (const Json& c : checks->as_array()) {
-        const Json* ok = c.find("passed");
-        EXPECT_TRUE(ok && ok->is_bool() && ok->as_bool()) << type << ": " << c.dump();
+      for (const Json& c : json::to_array(*checks)) {
+        const Json* ok = json::find(c, "passed");
+        EXPECT_TRUE(ok && ok->is_boolean() && json::to_bool(*ok)) << type << ": " << json::dump(c);
       }
     types.insert(type);
   }
@@ -63,8 +63,8 @@ TEST(Conformance, EveryBundledLibraryAndListedTypePasses) {
   const RunResult list = beckon({"plugins", "--json"}, dir);
   ASSERT_EQ(list.exit.code, 0) << list.description;
   std::map<std::string, std::string> library_of;  // type -> library
-  const Json listed = Json::parse(list.out);
-  for (const Json& o : listed.as_array())
+  const Json listed = json::parse(list.out);
+  for (const Json& o : json::to_array(listed))
     library_of[string_at(o, "type").value_or("")] = string_at(o, "library").value_or("");
 
   // Each bundled library by file: all its types pass, and each is listed by `beckon plugins`.

@@ -113,12 +113,12 @@ TEST_F(Gestures, TrainInfoAndEvalOnTrainTestFolders) {
   const RunResult r = beckon({"eval", "gestures", "--train", (dir_ / "train").string(), "--test",
                               (dir_ / "test").string(), "--json", "--plot", (dir_ / "confusion.png").string()}, dir_);
   ASSERT_EQ(r.exit.code, 0) << r.description;
-  const Json report = Json::parse(r.out);
-  EXPECT_EQ(report.at("n").as_int(), 6);
-  EXPECT_EQ(report.at("correct").as_int(), 6);
-  EXPECT_DOUBLE_EQ(report.at("accuracy").as_double(), 1.0);
-  EXPECT_GT(report.at("classify_us_p50").as_double(), 0.0);
-  EXPECT_EQ(report.at("confusion").at("hand_clap").at("hand_clap").as_int(), 2);
+  const Json report = json::parse(r.out);
+  EXPECT_EQ(json::to_int(report.at("n")), 6);
+  EXPECT_EQ(json::to_int(report.at("correct")), 6);
+  EXPECT_DOUBLE_EQ(json::to_double(report.at("accuracy")), 1.0);
+  EXPECT_GT(json::to_double(report.at("classify_us_p50")), 0.0);
+  EXPECT_EQ(json::to_int(report.at("confusion").at("hand_clap").at("hand_clap")), 2);
   EXPECT_GT(fs::file_size(dir_ / "confusion.png"), 1000u);
 }
 
@@ -140,17 +140,17 @@ TEST_F(Gestures, ReplayedClipsAreRecognisedWholeAndByTheRestingPose) {
                                                "horizontal_arm_wave", "hand_clap", "hand_clap"};
     for (std::size_t i = 0; i < gestures.size(); ++i) {
       const Json& g = gestures[i];
-      EXPECT_FALSE(g.at("rejected").as_bool()) << segmentation << " " << i << ": " << g.dump();
-      EXPECT_EQ(g.at("label").as_string(), expected[i]) << segmentation << " " << i;
+      EXPECT_FALSE(json::to_bool(g.at("rejected"))) << segmentation << " " << i << ": " << json::dump(g);
+      EXPECT_EQ(json::to_string(g.at("label")), expected[i]) << segmentation << " " << i;
       // The distribution covers every class of the database and sums to one.
       double total = 0;
-      for (const Json& c : g.at("distribution").as_array()) total += c.at("probability").as_double();
-      EXPECT_EQ(g.at("distribution").as_array().size(), 3u);
+      for (const Json& c : json::to_array(g.at("distribution"))) total += json::to_double(c.at("probability"));
+      EXPECT_EQ(json::to_array(g.at("distribution")).size(), 3u);
       EXPECT_NEAR(total, 1.0, 1e-9);
-      EXPECT_EQ(g.at("distribution").as_array()[0].at("label").as_string(), expected[i]);
-      EXPECT_GE(g.at("confidence").as_double(), 0.3);
+      EXPECT_EQ(json::to_string(json::to_array(g.at("distribution"))[0].at("label")), expected[i]);
+      EXPECT_GE(json::to_double(g.at("confidence")), 0.3);
       if (segmentation == "clips") {
-        EXPECT_EQ(g.at("expected").as_string(), expected[i]);
+        EXPECT_EQ(json::to_string(g.at("expected")), expected[i]);
       }
     }
   }
@@ -194,9 +194,9 @@ TEST_F(Gestures, AStrangerMovementIsRejectedByDistance) {
   const std::vector<Json> gestures = gestures_in(log);
   ASSERT_EQ(gestures.size(), 2u) << r.out << r.err;
   for (const Json& g : gestures) {
-    EXPECT_TRUE(g.at("rejected").as_bool()) << g.dump();
-    EXPECT_EQ(g.at("label").as_string(), "");
-    EXPECT_NE(g.at("reason").as_string().find("reject_distance"), std::string::npos) << g.dump();
+    EXPECT_TRUE(json::to_bool(g.at("rejected"))) << json::dump(g);
+    EXPECT_EQ(json::to_string(g.at("label")), "");
+    EXPECT_NE(json::to_string(g.at("reason")).find("reject_distance"), std::string::npos) << json::dump(g);
   }
 }
 
@@ -219,9 +219,9 @@ TEST_F(Gestures, BadClipsAreNamedAndATenMinuteClipIsRejected) {
   EXPECT_NE(text.find("a01_s04_e01_skeleton3D.txt: truncated"), std::string::npos) << text;
   const std::vector<Json> gestures = gestures_in(log);
   ASSERT_EQ(gestures.size(), 1u) << text;
-  EXPECT_TRUE(gestures[0].at("rejected").as_bool());
-  EXPECT_NE(gestures[0].at("reason").as_string().find("longer than max_duration"), std::string::npos)
-      << gestures[0].dump();
+  EXPECT_TRUE(json::to_bool(gestures[0].at("rejected")));
+  EXPECT_NE(json::to_string(gestures[0].at("reason")).find("longer than max_duration"), std::string::npos)
+      << json::dump(gestures[0]);
 
   // The same clip under resting-pose segmentation: given up after the timeout, nothing claimed.
   const fs::path rest = dir_.write("bad-rest.yaml", deployment(db_, (dir_ / "bad").string(), "rest"));
@@ -229,7 +229,7 @@ TEST_F(Gestures, BadClipsAreNamedAndATenMinuteClipIsRejected) {
   const RunResult rr = beckon({"run", rest.string(), "--bus-log", rest_log.string()}, dir_, 240);
   ASSERT_EQ(rr.exit.code, 0) << rr.description;
   EXPECT_NE((rr.out + rr.err).find("no resting pose within the timeout"), std::string::npos) << rr.out << rr.err;
-  for (const Json& g : gestures_in(rest_log)) EXPECT_TRUE(g.at("rejected").as_bool()) << g.dump();
+  for (const Json& g : gestures_in(rest_log)) EXPECT_TRUE(json::to_bool(g.at("rejected"))) << json::dump(g);
 
   // Only broken clips, or no database: the deployment does not start, and says why.
   dir_.write("broken/a01_s04_e01_skeleton3D.txt", truncated.substr(0, cut));
@@ -311,13 +311,13 @@ TEST(Record, RecordedSkeletonsReplayAndTrain) {
   for (const Json& line : json_lines(btext.str())) {
     if (string_at(line, "topic") == "replayed/skeleton") {
       ++replayed;
-      EXPECT_EQ(line.at("data").at("joints").as_array().size(), 20u);
+      EXPECT_EQ(json::to_array(line.at("data").at("joints")).size(), 20u);
     }
     if (string_at(line, "topic") == "humans/bodies/gesture") gestures.push_back(line.at("data"));
   }
   EXPECT_EQ(replayed, static_cast<int>(lines.size()) - 1);
   ASSERT_EQ(gestures.size(), 1u) << played.out << played.err;
-  EXPECT_EQ(gestures[0].at("label").as_string(), "my_wave") << gestures[0].dump();
+  EXPECT_EQ(json::to_string(gestures[0].at("label")), "my_wave") << json::dump(gestures[0]);
 }
 
 // The shared MSR Action3D recordings, when present: train on four subjects, replay the fifth's
@@ -345,7 +345,7 @@ TEST(GesturesShared, HeldOutSubjectThroughTheDeployment) {
   int n = 0, correct = 0;
   for (const Json& g : gestures_in(log)) {
     ++n;
-    correct += g.at("label").as_string() == g.at("expected").as_string();
+    correct += json::to_string(g.at("label")) == json::to_string(g.at("expected"));
   }
   std::printf("subject 9 through skeleton.file -> gesture.dtw: %d of %d right\n", correct, n);
   EXPECT_GE(n, 55);

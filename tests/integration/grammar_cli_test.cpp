@@ -16,15 +16,15 @@ TEST(Grammar, ParsePrintsOneJsonObjectAndExitCodes) {
   EXPECT_EQ(ok.exit.code, 0) << ok.description;
   const std::vector<std::string> out = lines(ok.out);
   ASSERT_EQ(out.size(), 1u) << ok.out;
-  const Json j = Json::parse(out[0]);
-  EXPECT_TRUE(j.at("matched").as_bool());
-  EXPECT_EQ(j.at("rule").as_string(), "movement.move");
-  EXPECT_EQ(j.at("rules").as_array()[0].as_string(), "movement.move");
-  EXPECT_EQ(j.at("tags").as_array().size(), 4u);
-  EXPECT_EQ(j.at("slots").at("action").as_string(), "move");
-  EXPECT_EQ(j.at("slots").at("direction").as_string(), "forward");
-  EXPECT_EQ(j.at("slots").at("distance").as_int(), 10);  // a JSON number
-  EXPECT_EQ(j.at("slots").at("unit").as_string(), "meters");
+  const Json j = json::parse(out[0]);
+  EXPECT_TRUE(json::to_bool(j.at("matched")));
+  EXPECT_EQ(json::to_string(j.at("rule")), "movement.move");
+  EXPECT_EQ(json::to_string(json::to_array(j.at("rules"))[0]), "movement.move");
+  EXPECT_EQ(json::to_array(j.at("tags")).size(), 4u);
+  EXPECT_EQ(json::to_string(j.at("slots").at("action")), "move");
+  EXPECT_EQ(json::to_string(j.at("slots").at("direction")), "forward");
+  EXPECT_EQ(json::to_int(j.at("slots").at("distance")), 10);  // a JSON number
+  EXPECT_EQ(json::to_string(j.at("slots").at("unit")), "meters");
 
   const RunResult no = beckon({"grammar", "parse", kGrammars + "/movement.gram", "make me a sandwich"}, dir);
   EXPECT_EQ(no.exit.code, 1) << no.description;
@@ -34,9 +34,9 @@ TEST(Grammar, ParsePrintsOneJsonObjectAndExitCodes) {
   const RunResult config = beckon({"grammar", "parse", "--config", (kSourceDir / "configs/grammar-demo.yaml").string(),
                                    "go forward ten meters"}, dir);
   EXPECT_EQ(config.exit.code, 0) << config.description;
-  const Json demo = Json::parse(config.out);
-  EXPECT_EQ(demo.at("slots").at("action").as_string(), "forward");
-  EXPECT_EQ(demo.at("slots").at("distance").as_int(), 10);
+  const Json demo = json::parse(config.out);
+  EXPECT_EQ(json::to_string(demo.at("slots").at("action")), "forward");
+  EXPECT_EQ(json::to_int(demo.at("slots").at("distance")), 10);
 }
 
 TEST(Grammar, BadInputExitsTwoWithPositions) {

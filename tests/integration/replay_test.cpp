@@ -39,14 +39,14 @@ TEST(Replay, DemoBusLogIsByteIdentical) {
   const std::vector<Json> entries = json_lines(logs[0]);
   EXPECT_EQ(entries.size(), lines(logs[0]).size()) << "some bus log lines are not JSON";
   for (const Json& e : entries) {
-    ASSERT_TRUE(e.is_object() && e.find("t") && e.find("t")->is_integer() && string_at(e, "topic") && e.find("data"))
-        << e.dump();
-    const long long t = e.find("t")->as_int();
-    EXPECT_GE(t, last_t) << e.dump();
+    ASSERT_TRUE(e.is_object() && json::find(e, "t") && json::find(e, "t")->is_number_integer() && string_at(e, "topic") && json::find(e, "data"))
+        << json::dump(e);
+    const long long t = json::to_int(*json::find(e, "t"));
+    EXPECT_GE(t, last_t) << json::dump(e);
     last_t = t;
     const std::string topic = *string_at(e, "topic");
     ++per_topic[topic];
-    const Json& data = *e.find("data");
+    const Json& data = *json::find(e, "data");
     if (topic == "beckon/intent") actions.insert(string_at(data, "action").value_or("?"));
     if (topic == "beckon/odom")
       max_distance = std::max(max_distance, std::hypot(number_at(data, "x").value_or(0), number_at(data, "y").value_or(0)));

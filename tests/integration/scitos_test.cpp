@@ -83,7 +83,7 @@ Session run_session(const TempDir& dir, int domain, const std::string& commands,
   Session s{beckon(args, dir, 240, env), {}};
   for (const Json& j : json_lines(read_file(bus_log)))
     s.log.push_back(
-        {static_cast<double>(j.at("t").as_int()) * 1e-9, j.at("topic").as_string(), j.at("data")});
+        {static_cast<double>(json::to_int(j.at("t"))) * 1e-9, json::to_string(j.at("topic")), j.at("data")});
   return s;
 }
 
@@ -144,9 +144,9 @@ TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
   // The stop: latched on, then off after the reset; zero velocity; the robot stands still.
   const auto stops = s.on("rt/motor_stop");
   ASSERT_EQ(stops.size(), 3u);
-  EXPECT_EQ(stops[0]->data.at("data").as_bool(), false);
-  EXPECT_EQ(stops[1]->data.at("data").as_bool(), true);
-  EXPECT_EQ(stops[2]->data.at("data").as_bool(), false);
+  EXPECT_EQ(json::to_bool(stops[0]->data.at("data")), false);
+  EXPECT_EQ(json::to_bool(stops[1]->data.at("data")), true);
+  EXPECT_EQ(json::to_bool(stops[2]->data.at("data")), false);
   const double stop_t = stops[1]->t, reset_t = stops[2]->t;
   EXPECT_NEAR(goals[3]->t, stop_t, 0.01) << "the stop cancels the route at once";
   bool zero_after_stop = false;
@@ -204,8 +204,8 @@ TEST(Scitos, ScriptedSessionGivesTheRightRobotCommandsAndReplies) {
   // left of straight ahead (HeadPan 180 by default).
   const auto head = s.on("rt/head/commanded_state");
   ASSERT_EQ(head.size(), 1u);
-  EXPECT_EQ(head[0]->data.at("name").as_array().at(0).as_string(), "HeadPan");
-  EXPECT_EQ(head[0]->data.at("position").as_array().at(0).as_double(), 225.0);
+  EXPECT_EQ(json::to_string(json::to_array(head[0]->data.at("name")).at(0)), "HeadPan");
+  EXPECT_EQ(json::to_double(json::to_array(head[0]->data.at("position")).at(0)), 225.0);
 }
 
 // Unknown rooms, absurd, zero and vague distances, turns past a circle, words outside the
@@ -252,7 +252,7 @@ TEST(Scitos, TheBumperLatchesTheStopUntilAReset) {
   ASSERT_GT(bumped, 0) << s.run.out << s.run.err;
   const auto stops = s.on("rt/motor_stop");
   ASSERT_GE(stops.size(), 3u);
-  EXPECT_TRUE(stops[1]->data.at("data").as_bool());
+  EXPECT_TRUE(json::to_bool(stops[1]->data.at("data")));
   EXPECT_NEAR(stops[1]->t, bumped, 0.01);
   const double refused = s.said_at("My emergency stop is on. Say reset to release it");
   const double released = s.said_at("My stop is released");
@@ -341,7 +341,7 @@ TEST(Scitos, TheBackendDropsMotionWhileStoppedAndKeepsEveryCommandWithinLimits) 
   Session s{r, {}};
   for (const Json& j : json_lines(read_file(bus_log)))
     s.log.push_back(
-        {static_cast<double>(j.at("t").as_int()) * 1e-9, j.at("topic").as_string(), j.at("data")});
+        {static_cast<double>(json::to_int(j.at("t"))) * 1e-9, json::to_string(j.at("topic")), j.at("data")});
   const auto drives = s.on("beckon/velocity");
   ASSERT_FALSE(drives.empty()) << r.out << r.err;
   const double t0 = drives.front()->t - 0.5;  // the recording's time 0 on the host clock
@@ -374,17 +374,17 @@ TEST(Scitos, TheBackendDropsMotionWhileStoppedAndKeepsEveryCommandWithinLimits) 
       << "where the robot stood";
   const auto head = s.on("rt/head/commanded_state");
   ASSERT_EQ(head.size(), 1u);
-  EXPECT_EQ(head[0]->data.at("position").as_array().at(0).as_double(), 20.0)
+  EXPECT_EQ(json::to_double(json::to_array(head[0]->data.at("position")).at(0)), 20.0)
       << "HeadTilt clamped to +20 deg";
   const auto lights = s.on("rt/head/lights");
   ASSERT_EQ(lights.size(), 1u);
-  EXPECT_EQ(lights[0]->data.at("name").as_array().at(0).as_string(), "Leds");
+  EXPECT_EQ(json::to_string(json::to_array(lights[0]->data.at("name")).at(0)), "Leds");
   // The refusals are counted in the backend's health: velocity and goal while stopped, the goal
   // in frame odom, the zero quaternion, the negative duration, the unknown action and joint.
   std::int64_t rejected = 0;
   for (const Logged* h : s.on("beckon/health"))
     if (string_at(h->data, "instance") == "base")
-      rejected = std::max<std::int64_t>(rejected, h->data.at("rejected").as_int());
+      rejected = std::max<std::int64_t>(rejected, json::to_int(h->data.at("rejected")));
   EXPECT_EQ(rejected, 7) << r.out << r.err;
 }
 

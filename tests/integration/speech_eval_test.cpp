@@ -88,19 +88,19 @@ TEST(EvalSpeech, ScoresRecordingsAndNamesEveryBadFile) {
   ASSERT_EQ(r.exit.code, 0) << r.description << "\n" << r.err;
   const std::vector<std::string> out = lines(r.out);
   ASSERT_EQ(out.size(), 1u) << r.out;  // exactly one JSON object
-  const Json j = Json::parse(out[0]);
+  const Json j = json::parse(out[0]);
   for (const char* key : {"n", "correct", "accuracy", "false_accepts", "false_rejects", "rtf", "latency_ms_p50",
                           "latency_ms_p95"})
-    EXPECT_NE(j.find(key), nullptr) << key;
-  EXPECT_EQ(j.at("n").as_int(), 5);
-  EXPECT_EQ(j.at("unreadable").as_array().size(), 4u);
+    EXPECT_NE(json::find(j, key), nullptr) << key;
+  EXPECT_EQ(json::to_int(j.at("n")), 5);
+  EXPECT_EQ(json::to_array(j.at("unreadable")).size(), 4u);
   for (const char* bad : {"corrupt.wav", "truncated.wav", "adpcm.wav", "missing.wav"})
     EXPECT_NE(r.err.find(bad), std::string::npos) << bad << " not named in:\n" << r.err;
-  EXPECT_EQ(j.at("false_accepts").as_int(), 0) << out[0];  // noise and silence gave no command
-  EXPECT_GE(j.at("correct").as_int(), 4) << out[0];          // both rejections and most commands
-  EXPECT_GE(j.at("accuracy").as_double(), 0.0);
-  EXPECT_LE(j.at("accuracy").as_double(), 1.0);
-  EXPECT_LT(j.at("rtf").as_double(), 1.0);
+  EXPECT_EQ(json::to_int(j.at("false_accepts")), 0) << out[0];  // noise and silence gave no command
+  EXPECT_GE(json::to_int(j.at("correct")), 4) << out[0];          // both rejections and most commands
+  EXPECT_GE(json::to_double(j.at("accuracy")), 0.0);
+  EXPECT_LE(json::to_double(j.at("accuracy")), 1.0);
+  EXPECT_LT(json::to_double(j.at("rtf")), 1.0);
   std::ifstream picture(png, std::ios::binary);
   std::string magic(8, '\0');
   picture.read(magic.data(), 8);
@@ -190,14 +190,14 @@ TEST(Scenarios, TableOneCasesAllPass) {
                               "--jobs", "2"},
                              dir, 250, options);
   EXPECT_EQ(r.exit.code, 0) << r.description << r.out << r.err;
-  const Json report = Json::parse(r.out);
-  EXPECT_EQ(report.at("n").as_int(), 7) << r.out;
-  EXPECT_EQ(report.at("correct").as_int(), 7) << r.out;
-  EXPECT_DOUBLE_EQ(report.at("accuracy").as_double(), 1.0);
-  for (const Json& c : report.at("cases").as_array())
-    EXPECT_TRUE(c.at("pass").as_bool()) << c.dump();
+  const Json report = json::parse(r.out);
+  EXPECT_EQ(json::to_int(report.at("n")), 7) << r.out;
+  EXPECT_EQ(json::to_int(report.at("correct")), 7) << r.out;
+  EXPECT_DOUBLE_EQ(json::to_double(report.at("accuracy")), 1.0);
+  for (const Json& c : json::to_array(report.at("cases")))
+    EXPECT_TRUE(json::to_bool(c.at("pass"))) << json::dump(c);
   for (const char* group : {"agreeing", "conflicting", "complementary", "single"})
-    EXPECT_EQ(report.at("groups").at(group).at("correct").as_int(), report.at("groups").at(group).at("n").as_int())
+    EXPECT_EQ(json::to_int(report.at("groups").at(group).at("correct")), json::to_int(report.at("groups").at(group).at("n")))
         << group;
 }
 
@@ -267,11 +267,11 @@ TEST(Scenarios, GeneratedFromTheSharedRecordingsForOneSubject) {
   const RunResult r = beckon({"eval", "scenario", (dir / "gen/s09/generated.yaml").string(), "--json", "--jobs", "2"},
                              dir, 600, options);
   EXPECT_TRUE(r.exit.code == 0 || r.exit.code == 1) << r.description << r.err;  // 1: a case failed
-  const Json report = Json::parse(r.out);
-  EXPECT_GE(report.at("n").as_int(), 40);
+  const Json report = json::parse(r.out);
+  EXPECT_GE(json::to_int(report.at("n")), 40);
   for (const char* group : {"agreeing", "conflicting", "complementary", "distractor"})
-    EXPECT_GT(report.at("groups").at(group).at("n").as_int(), 0) << group;
-  EXPECT_GE(report.at("accuracy").as_double(), 0.85) << r.out;
+    EXPECT_GT(json::to_int(report.at("groups").at(group).at("n")), 0) << group;
+  EXPECT_GE(json::to_double(report.at("accuracy")), 0.85) << r.out;
 }
 
 }  // namespace

@@ -48,7 +48,7 @@ class Good : public beckon::Plugin {
              Param::real("gain", 0.5, "a bounded real number").range(0.0, 1.0).unit("m/s"),
              Param::string("mode", "fast", "one of two words").one_of({"fast", "slow"}),
              Param::path("data_file", "data.txt", "a path, resolved against the config's directory"),
-             Param::list("tags", beckon::Json(beckon::JsonArray{beckon::Json("a")}), "some tags")
+             Param::list("tags", beckon::Json(beckon::Json::array_t{beckon::Json("a")}), "some tags")
                  .one_of({"a", "b", "c"}),
              Param::map("options", beckon::Json::object(), "free-form settings"),
              Param::string("label", "", "a required text").required(beckon::Json("hello")),

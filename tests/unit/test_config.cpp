@@ -115,13 +115,13 @@ TEST_F(ConfigTest, ValidConfigResolvesEverything) {
   EXPECT_EQ(inst.params.at("label"), Json("hi"));
   EXPECT_EQ(inst.params.at("enabled"), Json(false));
   EXPECT_EQ(inst.params.at("count"), Json(10));
-  EXPECT_TRUE(inst.params.at("gain").kind() == Json::Kind::real);
+  EXPECT_TRUE(inst.params.at("gain").is_number_float());
   EXPECT_EQ(inst.params.at("gain"), Json(1.0));
   EXPECT_EQ(inst.params.at("mode"), Json("slow"));
   // Path parameters resolve against the directory of the file that set them.
   EXPECT_EQ(inst.params.at("data_file"), Json((dir_.path() / "sub/file.txt").lexically_normal().string()));
-  EXPECT_EQ(inst.params.at("tags").dump(), R"(["b","c"])");
-  EXPECT_EQ(inst.params.at("options").dump(), R"({"speed":3,"name":"n"})");
+  EXPECT_EQ(json::dump(inst.params.at("tags")), R"(["b","c"])");
+  EXPECT_EQ(json::dump(inst.params.at("options")), R"({"speed":3,"name":"n"})");
   EXPECT_EQ(inst.params.at("tick_ms"), Json(0));  // default applied
   ASSERT_EQ(inst.ports.size(), 2u);
   EXPECT_EQ(inst.ports[0].port, "command");
@@ -144,8 +144,8 @@ TEST_F(ConfigTest, DefaultsWhenOmitted) {
   EXPECT_EQ(p.at("count"), Json(3));
   EXPECT_EQ(p.at("gain"), Json(0.5));
   EXPECT_EQ(p.at("mode"), Json("fast"));
-  EXPECT_EQ(p.at("tags").dump(), R"(["a"])");
-  EXPECT_EQ(p.at("options").dump(), "{}");
+  EXPECT_EQ(json::dump(p.at("tags")), R"(["a"])");
+  EXPECT_EQ(json::dump(p.at("options")), "{}");
 }
 
 TEST_F(ConfigTest, DiagnosticFormat) {
@@ -505,7 +505,7 @@ TEST_F(ConfigTest, SetOverridesAreAppliedAndValidated) {
   const auto& p = d.instances.at(0).params;
   EXPECT_EQ(p.at("count"), Json(9));
   EXPECT_EQ(p.at("label"), Json("from set"));
-  EXPECT_EQ(p.at("tags").dump(), R"(["b","c"])");
+  EXPECT_EQ(json::dump(p.at("tags")), R"(["b","c"])");
   EXPECT_EQ(p.at("gain"), Json(0.75));
 
   // An override is checked like a value in the file; its "file" is the argument.
@@ -688,7 +688,7 @@ TEST_F(ConfigTest, CheckParamValueDirectly) {
   EXPECT_NE(host::check_param_value(*by_name.at("gain"), Json(INFINITY)), "");
   EXPECT_NE(host::check_param_value(*by_name.at("count"), Json(1.0)), "");
   EXPECT_EQ(host::check_param_value(*by_name.at("count"), Json(10)), "");
-  EXPECT_NE(host::check_param_value(*by_name.at("tags"), Json(JsonArray{Json(1)})), "");
+  EXPECT_NE(host::check_param_value(*by_name.at("tags"), Json(Json::array_t{Json(1)})), "");
   EXPECT_EQ(host::check_param_value(*by_name.at("options"), Json::object()), "");
   EXPECT_NE(host::check_param_value(*by_name.at("enabled"), Json("true")), "");
 }

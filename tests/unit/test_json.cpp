@@ -1,4 +1,4 @@
-// The JSON value (json.hpp) and the bus types' JSON codecs (msgs.cpp).
+// The SDK's JSON rules over nlohmann::json (json.hpp) and the bus types' JSON codecs (msgs.cpp).
 #include <cmath>
 #include <set>
 
@@ -15,38 +15,38 @@ TEST(Json, ParseDumpRoundTrip) {
   const std::string text =
       R"({"a":[1,-2,3.5,1e-07,true,false,null],"s":"q\"b\\s/\b\f\n\r\t\u0001 é€","o":{},"e":[],)"
       R"("n":{"deep":{"er":[{"x":-0.25}]}},"big":9007199254740993,"neg":-9223372036854775808})";
-  const Json v = Json::parse(text);
-  const std::string once = v.dump();
-  const Json again = Json::parse(once);
+  const Json v = json::parse(text);
+  const std::string once = json::dump(v);
+  const Json again = json::parse(once);
   EXPECT_EQ(again, v);
-  EXPECT_EQ(again.dump(), once);
-  EXPECT_EQ(v.at("s").as_string(), std::string("q\"b\\s/\b\f\n\r\t\x01 \xC3\xA9\xE2\x82\xAC"));
-  EXPECT_EQ(v.at("big").as_int(), 9007199254740993LL);  // integers stay exact, not doubles
-  EXPECT_EQ(v.at("neg").as_int(), std::numeric_limits<std::int64_t>::min());
-  EXPECT_EQ(v.at("a").as_array().size(), 7u);
-  EXPECT_DOUBLE_EQ(v.at("n").at("deep").at("er").as_array()[0].at("x").as_double(), -0.25);
+  EXPECT_EQ(json::dump(again), once);
+  EXPECT_EQ(json::to_string(v.at("s")), std::string("q\"b\\s/\b\f\n\r\t\x01 \xC3\xA9\xE2\x82\xAC"));
+  EXPECT_EQ(json::to_int(v.at("big")), 9007199254740993LL);  // integers stay exact, not doubles
+  EXPECT_EQ(json::to_int(v.at("neg")), std::numeric_limits<std::int64_t>::min());
+  EXPECT_EQ(json::to_array(v.at("a")).size(), 7u);
+  EXPECT_DOUBLE_EQ(json::to_double(json::to_array(v.at("n").at("deep").at("er"))[0].at("x")), -0.25);
 }
 
 TEST(Json, Escapes) {
-  EXPECT_EQ(Json::parse(R"("\"\\\/\b\f\n\r\t")").as_string(), "\"\\/\b\f\n\r\t");
-  EXPECT_EQ(Json::parse(R"("\u0041\u00e9\u20AC")").as_string(), "A\xC3\xA9\xE2\x82\xAC");
+  EXPECT_EQ(json::to_string(json::parse(R"("\"\\\/\b\f\n\r\t")")), "\"\\/\b\f\n\r\t");
+  EXPECT_EQ(json::to_string(json::parse(R"("\u0041\u00e9\u20AC")")), "A\xC3\xA9\xE2\x82\xAC");
   // Outside the BMP JSON uses a surrogate pair; it must become one 4-byte UTF-8 sequence.
-  EXPECT_EQ(Json::parse(R"("\ud83d\ude00")").as_string(), "\xF0\x9F\x98\x80");
-  EXPECT_EQ(Json::parse(R"("x\uD834\uDD1Ey")").as_string(), "x\xF0\x9D\x84\x9Ey");
+  EXPECT_EQ(json::to_string(json::parse(R"("\ud83d\ude00")")), "\xF0\x9F\x98\x80");
+  EXPECT_EQ(json::to_string(json::parse(R"("x\uD834\uDD1Ey")")), "x\xF0\x9D\x84\x9Ey");
   // Raw UTF-8 passes through untouched, both ways.
-  EXPECT_EQ(Json::parse("\"\xF0\x9F\x98\x80\"").as_string(), "\xF0\x9F\x98\x80");
-  EXPECT_EQ(Json("\xF0\x9F\x98\x80").dump(), "\"\xF0\x9F\x98\x80\"");
+  EXPECT_EQ(json::to_string(json::parse("\"\xF0\x9F\x98\x80\"")), "\xF0\x9F\x98\x80");
+  EXPECT_EQ(json::dump(Json("\xF0\x9F\x98\x80")), "\"\xF0\x9F\x98\x80\"");
   // A lone surrogate is not a character.
-  EXPECT_THROW(Json::parse(R"("\ud83d")"), JsonError);
-  EXPECT_THROW(Json::parse(R"("\ud83dx")"), JsonError);
-  EXPECT_THROW(Json::parse(R"("\ude00")"), JsonError);
+  EXPECT_THROW(json::parse(R"("\ud83d")"), JsonError);
+  EXPECT_THROW(json::parse(R"("\ud83dx")"), JsonError);
+  EXPECT_THROW(json::parse(R"("\ude00")"), JsonError);
   // Writing: quotes, backslashes and control characters are escaped; '/' need not be.
-  EXPECT_EQ(Json("a\"b\\c/d\ne\tf\rg").dump(), R"("a\"b\\c/d\ne\tf\rg")");
-  EXPECT_EQ(Json(std::string("\x01\x1f\b\f", 4)).dump(), R"("\u0001\u001f\u0008\u000c")");
+  EXPECT_EQ(json::dump(Json("a\"b\\c/d\ne\tf\rg")), R"("a\"b\\c/d\ne\tf\rg")");
+  EXPECT_EQ(json::dump(Json(std::string("\x01\x1f\b\f", 4))), R"("\u0001\u001f\b\f")");
   // Every byte below 0x20 survives a round trip.
   std::string all;
   for (int c = 1; c < 0x20; ++c) all += static_cast<char>(c);
-  EXPECT_EQ(Json::parse(Json(all).dump()).as_string(), all);
+  EXPECT_EQ(json::to_string(json::parse(json::dump(Json(all)))), all);
 }
 
 TEST(Json, DumpIsDeterministic) {
@@ -55,48 +55,48 @@ TEST(Json, DumpIsDeterministic) {
   o["apple"] = Json(2);
   o["mango"] = Json::array();
   o["mango"].push_back(Json(0.1));
-  EXPECT_EQ(o.dump(), R"({"zebra":1,"apple":2,"mango":[0.1]})");  // insertion order, no spaces
-  EXPECT_EQ(o.dump(), Json::parse(o.dump()).dump());
+  EXPECT_EQ(json::dump(o), R"({"zebra":1,"apple":2,"mango":[0.1]})");  // insertion order, no spaces
+  EXPECT_EQ(json::dump(o), json::dump(json::parse(json::dump(o))));
   o["zebra"] = Json(3);  // replacing keeps the position
-  EXPECT_EQ(o.dump(), R"({"zebra":3,"apple":2,"mango":[0.1]})");
+  EXPECT_EQ(json::dump(o), R"({"zebra":3,"apple":2,"mango":[0.1]})");
   // Numbers: shortest round-trip form; reals always look like reals.
-  EXPECT_EQ(Json(1.0).dump(), "1.0");
-  EXPECT_EQ(Json(-0.0).dump(), "-0.0");
-  EXPECT_EQ(Json(0.1).dump(), "0.1");
-  EXPECT_EQ(Json(1.0 / 3).dump(), "0.3333333333333333");
-  EXPECT_EQ(Json(1e21).dump(), "1e+21");
-  EXPECT_EQ(Json(5e-324).dump(), "5e-324");
-  EXPECT_EQ(Json(42).dump(), "42");
-  EXPECT_EQ(Json(-7LL).dump(), "-7");
-  EXPECT_EQ(Json(true).dump(), "true");
-  EXPECT_EQ(Json().dump(), "null");
+  EXPECT_EQ(json::dump(Json(1.0)), "1.0");
+  EXPECT_EQ(json::dump(Json(-0.0)), "-0.0");
+  EXPECT_EQ(json::dump(Json(0.1)), "0.1");
+  EXPECT_EQ(json::dump(Json(1.0 / 3)), "0.3333333333333333");
+  EXPECT_EQ(json::dump(Json(1e21)), "1e+21");
+  EXPECT_EQ(json::dump(Json(5e-324)), "5e-324");
+  EXPECT_EQ(json::dump(Json(42)), "42");
+  EXPECT_EQ(json::dump(Json(-7LL)), "-7");
+  EXPECT_EQ(json::dump(Json(true)), "true");
+  EXPECT_EQ(json::dump(Json()), "null");
   // Every double comes back bit-exact.
   for (double d : {0.1, 1.0 / 3, 2.0 / 3, 1e-300, 1.7976931348623157e308, 123456.789, -2.5e-8}) {
-    EXPECT_EQ(Json::parse(Json(d).dump()).as_double(), d) << Json(d).dump();
+    EXPECT_EQ(json::to_double(json::parse(json::dump(Json(d)))), d) << json::dump(Json(d));
   }
   // JSON has no NaN or infinity: they are written as strings rather than lost.
-  EXPECT_EQ(Json(std::nan("")).dump(), R"("NaN")");
-  EXPECT_EQ(Json(INFINITY).dump(), R"("Infinity")");
-  EXPECT_EQ(Json(-INFINITY).dump(), R"("-Infinity")");
+  EXPECT_EQ(json::dump(Json(std::nan(""))), R"("NaN")");
+  EXPECT_EQ(json::dump(Json(INFINITY)), R"("Infinity")");
+  EXPECT_EQ(json::dump(Json(-INFINITY)), R"("-Infinity")");
 }
 
 TEST(Json, KindsAndAccessors) {
-  EXPECT_TRUE(Json::parse("3").is_integer());
-  EXPECT_TRUE(Json::parse("3.0").kind() == Json::Kind::real);
-  EXPECT_TRUE(Json::parse("3e2").kind() == Json::Kind::real);
-  EXPECT_EQ(Json::parse("3.0").dump(), "3.0");
-  EXPECT_EQ(Json::parse("2.0").as_int(), 2);
-  EXPECT_THROW(Json::parse("2.5").as_int(), JsonError);
-  EXPECT_DOUBLE_EQ(Json::parse("2").as_double(), 2.0);
-  EXPECT_THROW(Json("x").as_double(), JsonError);
-  EXPECT_THROW(Json(1).as_string(), JsonError);
-  EXPECT_THROW(Json::parse("{}").at("missing"), JsonError);
-  EXPECT_EQ(Json::parse("{}").find("missing"), nullptr);
-  EXPECT_EQ(Json::parse(R"({"a":1})").size(), 1u);
-  EXPECT_EQ(Json::parse("[1,2,3]").size(), 3u);
-  EXPECT_NE(Json(1), Json(1.0));  // integer and real are different values
+  EXPECT_TRUE(json::parse("3").is_number_integer());
+  EXPECT_TRUE(json::parse("3.0").is_number_float());
+  EXPECT_TRUE(json::parse("3e2").is_number_float());
+  EXPECT_EQ(json::dump(json::parse("3.0")), "3.0");
+  EXPECT_EQ(json::to_int(json::parse("2.0")), 2);
+  EXPECT_THROW(json::to_int(json::parse("2.5")), JsonError);
+  EXPECT_DOUBLE_EQ(json::to_double(json::parse("2")), 2.0);
+  EXPECT_THROW(json::to_double(Json("x")), JsonError);
+  EXPECT_THROW(json::to_string(Json(1)), JsonError);
+  EXPECT_THROW(json::parse("{}").at("missing"), JsonError);
+  EXPECT_EQ(json::find(json::parse("{}"), "missing"), nullptr);
+  EXPECT_EQ(json::parse(R"({"a":1})").size(), 1u);
+  EXPECT_EQ(json::parse("[1,2,3]").size(), 3u);
+  EXPECT_STRNE(json::kind_name(Json(1)), json::kind_name(Json(1.0)));  // integer and real are different kinds
   try {
-    Json(1).as_string();
+    json::to_string(Json(1));
   } catch (const JsonError& e) {
     EXPECT_STREQ(e.what(), "expected a string, got integer");
   }
@@ -106,20 +106,20 @@ TEST(Json, ParseErrors) {
   for (const char* bad : {"", "   ", "{", "[1 2]", "[1,]", R"({"a":1,})", R"({"a" 1})", R"({a:1})",
                           R"("abc)", "tru", "nul", "1 2", "+1", "-", "1.2.3", "01x", R"("\x")", R"("\u12")",
                           R"("\u12g4")", "\"a\nb\"", R"({"a":1,"a":2})", "[1]]"}) {
-    EXPECT_THROW(Json::parse(bad), JsonError) << "accepted: " << bad;
+    EXPECT_THROW(json::parse(bad), JsonError) << "accepted: " << bad;
   }
   try {
-    Json::parse("[1, 2, oops]");
+    json::parse("[1, 2, oops]");
     ADD_FAILURE();
   } catch (const JsonError& e) {
     EXPECT_NE(std::string(e.what()).find("JSON column 8"), std::string::npos) << e.what();
   }
   std::string deep(100, '[');
   deep += std::string(100, ']');
-  EXPECT_THROW(Json::parse(deep), JsonError);  // nesting is bounded
+  EXPECT_THROW(json::parse(deep), JsonError);  // nesting is bounded
   std::string ok(60, '[');
   ok += std::string(60, ']');
-  EXPECT_NO_THROW(Json::parse(ok));
+  EXPECT_NO_THROW(json::parse(ok));
 }
 
 // --- bus type codecs ---------------------------------------------------------------------------
@@ -140,45 +140,45 @@ class RawSample {
 
 // Gives every leaf of a JSON skeleton (the encoding of a zeroed sample) a distinct value.
 Json fill(const Json& skeleton, int& n) {
-  switch (skeleton.kind()) {
-    case Json::Kind::integer: return Json(static_cast<long long>(++n % 90 + 1));
-    case Json::Kind::real: return Json(0.25 * ++n - 3.0);
-    case Json::Kind::string: return Json("s" + std::to_string(++n) + " \"q\" \\ \n\t\x01 \xC3\xA9 /");
-    case Json::Kind::boolean: return Json(++n % 2 == 1);
-    case Json::Kind::array: {
+  switch (skeleton.type()) {
+    case Json::value_t::number_integer:
+    case Json::value_t::number_unsigned: return Json(static_cast<long long>(++n % 90 + 1));
+    case Json::value_t::number_float: return Json(0.25 * ++n - 3.0);
+    case Json::value_t::string: return Json("s" + std::to_string(++n) + " \"q\" \\ \n\t\x01 \xC3\xA9 /");
+    case Json::value_t::boolean: return Json(++n % 2 == 1);
+    case Json::value_t::array: {
       Json out = Json::array();
-      for (const Json& item : skeleton.as_array()) out.push_back(fill(item, n));
+      for (const Json& item : json::to_array(skeleton)) out.push_back(fill(item, n));
       return out;
     }
-    case Json::Kind::object: {
+    case Json::value_t::object: {
       Json out = Json::object();
-      for (const auto& [k, v] : skeleton.as_object()) out[k] = fill(v, n);
+      for (const auto& [k, v] : json::to_object(skeleton)) out[k] = fill(v, n);
       return out;
     }
-    case Json::Kind::null: return Json();
+    default: return Json();
   }
-  return Json();
 }
 
 // Sequences are empty in a zeroed sample; give them elements.
 void fill_sequences(std::string_view type, Json& v) {
-  Json slots = Json::parse(R"([{"key":"room","value":"kitchen"},{"key":"distance","value":"3"}])");
+  Json slots = json::parse(R"([{"key":"room","value":"kitchen"},{"key":"distance","value":"3"}])");
   if (type == "beckon::msg::Intent") {
     v["slots"] = slots;
-    v["modalities"] = Json::parse(R"(["text","speech","gesture"])");
+    v["modalities"] = json::parse(R"(["text","speech","gesture"])");
   } else if (type == "beckon::msg::Utterance") {
     v["slots"] = slots;
   } else if (type == "beckon::msg::Ping") {
-    v["payload"] = Json::parse("[0,1,127,255]");
+    v["payload"] = json::parse("[0,1,127,255]");
     v["sent_ns"] = Json(-1234567890123LL);
   } else if (type == "beckon::msg::AudioChunk") {
-    v["samples"] = Json::parse("[0,1,-1,32767,-32768]");  // int16 limits survive the round trip
+    v["samples"] = json::parse("[0,1,-1,32767,-32768]");  // int16 limits survive the round trip
     v["sequence"] = Json(9007199254740993LL);
   } else if (type == "sensor_msgs::msg::dds_::JointState_") {
-    v["name"] = Json::parse(R"(["HeadPan","EyeLidLeft"])");
-    v["position"] = Json::parse("[45.5,-0.25]");
-    v["velocity"] = Json::parse("[1.5]");
-    v["effort"] = Json::parse("[]");
+    v["name"] = json::parse(R"(["HeadPan","EyeLidLeft"])");
+    v["position"] = json::parse("[45.5,-0.25]");
+    v["velocity"] = json::parse("[1.5]");
+    v["effort"] = json::parse("[]");
   } else if (type == "beckon::msg::Health") {
     v["rejected"] = Json(4294967295LL);  // uint32 max
     v["heartbeat"] = Json(9007199254740993LL);
@@ -192,15 +192,15 @@ Json skeleton_of(const TypeSupport& t) {
 
 // The path of the first real-number leaf, or empty when the type has none.
 bool first_real(Json& v, std::vector<Json*>& path) {
-  if (v.kind() == Json::Kind::real) {
+  if (v.is_number_float()) {
     path.push_back(&v);
     return true;
   }
   if (v.is_array())
-    for (Json& item : v.as_array())
+    for (Json& item : json::to_array(v))
       if (first_real(item, path)) return true;
   if (v.is_object())
-    for (auto& [k, item] : v.as_object())
+    for (auto& [k, item] : json::to_object(v))
       if (first_real(item, path)) return true;
   return false;
 }
@@ -232,9 +232,9 @@ TEST(Codec, RoundTripEveryType) {
     RawSample sample(*t);
     ASSERT_NO_THROW(t->from_json(filled, sample.get()));
     const Json back = t->to_json(sample.get());
-    EXPECT_EQ(back, filled) << "in:  " << filled.dump() << "\nout: " << back.dump();
-    EXPECT_EQ(back.dump(), filled.dump());
-    EXPECT_EQ(Json::parse(back.dump()), filled);
+    EXPECT_EQ(back, filled) << "in:  " << json::dump(filled) << "\nout: " << json::dump(back);
+    EXPECT_EQ(json::dump(back), json::dump(filled));
+    EXPECT_EQ(json::parse(json::dump(back)), filled);
     EXPECT_TRUE(t->all_finite(sample.get()));
   }
 }
@@ -247,7 +247,7 @@ TEST(Codec, MissingMembersAreZeroAndStringsNeverNull) {
     EXPECT_EQ(t->to_json(sample.get()), skeleton_of(*t));
   }
   Sample<beckon_msg_Intent> intent;
-  find_type("beckon::msg::Intent")->from_json(Json::parse(R"({"action":"stop"})"), intent.get());
+  find_type("beckon::msg::Intent")->from_json(json::parse(R"({"action":"stop"})"), intent.get());
   ASSERT_NE(intent->text, nullptr);
   ASSERT_NE(intent->header.frame_id_, nullptr);
   EXPECT_STREQ(intent->text, "");
@@ -271,7 +271,7 @@ TEST(Codec, UnknownFieldIsAnErrorNamingIt) {
   const TypeSupport& intent = *find_type("beckon::msg::Intent");
   RawSample s(intent);
   try {
-    intent.from_json(Json::parse(R"({"header":{"stamp":{"secs":1}}})"), s.get());
+    intent.from_json(json::parse(R"({"header":{"stamp":{"secs":1}}})"), s.get());
     ADD_FAILURE() << "accepted header.stamp.secs";
   } catch (const JsonError& e) {
     const std::string what = e.what();
@@ -280,7 +280,7 @@ TEST(Codec, UnknownFieldIsAnErrorNamingIt) {
   }
   RawSample s2(intent);
   try {
-    intent.from_json(Json::parse(R"({"slots":[{"key":"a","value":"b"},{"key":"c","valu":"d"}]})"), s2.get());
+    intent.from_json(json::parse(R"({"slots":[{"key":"a","value":"b"},{"key":"c","valu":"d"}]})"), s2.get());
     ADD_FAILURE() << "accepted slots[1].valu";
   } catch (const JsonError& e) {
     EXPECT_NE(std::string(e.what()).find("slots[1]"), std::string::npos) << e.what();
@@ -295,7 +295,7 @@ TEST(Codec, WrongValuesAreErrorsNamingTheField) {
     const TypeSupport& t = *found;
     RawSample s(t);
     try {
-      t.from_json(Json::parse(json), s.get());
+      t.from_json(json::parse(json), s.get());
     } catch (const JsonError& e) {
       return e.what();
     }
@@ -325,20 +325,20 @@ TEST(Codec, NonFiniteNumbers) {
       RawSample s(*t);
       ASSERT_NO_THROW(t->from_json(v, s.get()));
       EXPECT_FALSE(t->all_finite(s.get())) << bad;
-      EXPECT_NE(t->to_json(s.get()).dump().find(std::string("\"") + bad + "\""), std::string::npos);
+      EXPECT_NE(json::dump(t->to_json(s.get())).find(std::string("\"") + bad + "\""), std::string::npos);
     }
   }
   // Deep inside a fixed array as well.
   const TypeSupport& odom = *find_type("nav_msgs::msg::dds_::Odometry_");
   Json v = skeleton_of(odom);
-  v["twist"]["covariance"].as_array()[35] = Json("NaN");
+  json::to_array(v["twist"]["covariance"])[35] = Json("NaN");
   RawSample s(odom);
   odom.from_json(v, s.get());
   EXPECT_FALSE(odom.all_finite(s.get()));
   // Other strings are no numbers.
   const TypeSupport& intent = *find_type("beckon::msg::Intent");
   RawSample s2(intent);
-  EXPECT_THROW(intent.from_json(Json::parse(R"({"confidence":"nan"})"), s2.get()), JsonError);
+  EXPECT_THROW(intent.from_json(json::parse(R"({"confidence":"nan"})"), s2.get()), JsonError);
 }
 
 TEST(Codec, SampleHelpers) {
@@ -355,8 +355,8 @@ TEST(Codec, SampleHelpers) {
   EXPECT_EQ(intent->header.stamp_.sec_, 12);
   EXPECT_EQ(intent->header.stamp_.nanosec_, 345'678'901u);
   const Json j = find_type("beckon::msg::Intent")->to_json(intent.get());
-  EXPECT_EQ(j.at("header").at("frame_id").as_string(), "map");
-  EXPECT_EQ(j.at("slots").dump(), R"([{"key":"room","value":"kitchen"},{"key":"speed","value":"slow"}])");
+  EXPECT_EQ(json::to_string(j.at("header").at("frame_id")), "map");
+  EXPECT_EQ(json::dump(j.at("slots")), R"([{"key":"room","value":"kitchen"},{"key":"speed","value":"slow"}])");
   // Moving hands the contents over once.
   Sample<beckon_msg_Intent> moved(std::move(intent));
   EXPECT_STREQ(moved->action, "navigate");

@@ -325,7 +325,7 @@ TEST(ScenarioVerdict, ReadsCommandsIntentsGesturesAndOdometryFromABusLog) {
                           const std::string& slots) {
     log << recording::sample_line(
                2'000'000'000, topic, "beckon::msg::Intent",
-               Json::parse(R"({"header":{"stamp":{"sec":2,"nanosec":0},"frame_id":""},"action":")" + action +
+               json::parse(R"({"header":{"stamp":{"sec":2,"nanosec":0},"frame_id":""},"action":")" + action +
                            R"(","slots":)" + slots + R"(,"confidence":)" + std::to_string(confidence) +
                            R"(,"modalities":["speech","pointing"],"source":"fusion","text":"words"})"))
         << "\n";

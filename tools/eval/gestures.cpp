@@ -160,7 +160,7 @@ int run_gestures(const GestureOptions& o) {
     beckon::plot::write_confusion_png(plot_path, title, labels, labels, counts);
   }
   if (json) {
-    std::cout << report.dump() << "\n";
+    std::cout << json::dump(report) << "\n";
     return 0;
   }
   std::printf("n %d, correct %d, accuracy %.1f %% (%zu fold(s))\n", n, correct, 100.0 * correct / n, folds.size());

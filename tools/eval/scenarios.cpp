@@ -294,7 +294,7 @@ int summarise(const ScenarioOptions& opt, const std::vector<Result>& results) {
     }
     out["groups"] = std::move(by_group);
     out["cases"] = std::move(cases);
-    std::cout << out.dump() << "\n";
+    std::cout << json::dump(out) << "\n";
   } else {
     std::cout << "n " << n << ", correct " << correct << ", accuracy " << (100.0 * accuracy) << " %\n";
     for (const auto& [name, g] : groups)

@@ -301,7 +301,7 @@ int report(const SpeechOptions& opt, const Decoded& d) {
   }
 
   if (json) {
-    std::cout << report.dump() << "\n";
+    std::cout << json::dump(report) << "\n";
     return 0;
   }
   if (!unreadable.empty()) std::printf("%zu unreadable file(s) skipped (named on stderr)\n", unreadable.size());
@@ -313,8 +313,8 @@ int report(const SpeechOptions& opt, const Decoded& d) {
   std::printf("real-time factor %.4f (%.1f s of audio)\n", rtf, audio_s);
   std::printf("end of speech -> intent: p50 %.1f ms, p95 %.1f ms (%zu commands)\n", p50, p95, latencies.size());
   if (calibrate)
-    std::printf("calibration fit on this set: slope %.4f, offset %.4f\n", report["calibration"]["slope"].as_double(),
-                report["calibration"]["offset"].as_double());
+    std::printf("calibration fit on this set: slope %.4f, offset %.4f\n", json::to_double(report["calibration"]["slope"]),
+                json::to_double(report["calibration"]["offset"]));
   std::printf("\nconfusion (rows: expected, columns: recognised)\n%-12s", "");
   for (const std::string& c : cols) std::printf(" %10.10s", c.c_str());
   std::printf("\n");

@@ -34,14 +34,14 @@ std::optional<std::string> grammar_of_config(const std::string& config) {
   for (const host::ResolvedInstance& instance : deployment.instances) {
     const auto it = instance.params.find("grammar");
     if (it == instance.params.end()) continue;
-    if (!it->second.is_string() || it->second.as_string().empty()) {
+    if (!it->second.is_string() || json::to_string(it->second).empty()) {
       std::cerr << "beckon grammar parse: instance '" << instance.name << "' in " << config
                 << " has no grammar file set\n";
       return std::nullopt;
     }
     // Path parameters arrive resolved against the config's folder; a plain string parameter
     // may not, so a relative name that is not found here is taken from the config's folder.
-    const std::filesystem::path file = it->second.as_string();
+    const std::filesystem::path file = json::to_string(it->second);
     std::error_code ec;
     if (file.is_relative() && !std::filesystem::exists(file, ec))
       return (std::filesystem::path(config).parent_path() / file).string();
@@ -103,7 +103,7 @@ int parse(const std::optional<std::string>& config, const std::vector<std::strin
   try {
     const grammar::Grammar g = grammar::Grammar::load(file);
     const grammar::Match m = g.match(words.back());
-    std::cout << match_json(m).dump() << "\n";
+    std::cout << json::dump(match_json(m)) << "\n";
     return m.matched ? cli::kOk : cli::kFailed;
   } catch (const grammar::GrammarError& e) {
     return grammar_error(file, e);

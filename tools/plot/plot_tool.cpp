@@ -22,10 +22,10 @@ namespace {
 double number(const beckon::Json& j, std::initializer_list<const char*> path) {
   const beckon::Json* cur = &j;
   for (const char* key : path) {
-    cur = cur->is_object() ? cur->find(key) : nullptr;
+    cur = beckon::json::find(*cur, key);
     if (!cur) return std::nan("");
   }
-  return cur->is_number() ? cur->as_double() : std::nan("");
+  return cur->is_number() ? beckon::json::to_double(*cur) : std::nan("");
 }
 
 beckon::plot::PathMap map_of(const beckon::nav::OccupancyGrid& g) {
@@ -53,15 +53,16 @@ int route(const RouteOptions& o) {
   while (const auto s = reader.next()) {
     try {
       if (s->topic == odom_topic) {
-        const beckon::Json& pose = s->data.at("pose").at("pose");
+        const beckon::Json& pose = beckon::json::at(beckon::json::at(s->data, "pose"), "pose");
         const double x = number(pose, {"orientation", "x"}), y = number(pose, {"orientation", "y"});
         const double z = number(pose, {"orientation", "z"}), w = number(pose, {"orientation", "w"});
         path.push_back({number(pose, {"position", "x"}), number(pose, {"position", "y"}),
                         beckon::geometry::yaw_of({x, y, z, w})});
       } else if (s->topic == "beckon/intent") {
-        const std::string text = s->data.find("text") ? s->data.at("text").as_string() : "";
+        const beckon::Json* text_member = beckon::json::find(s->data, "text");
+        const std::string text = text_member ? beckon::json::to_string(*text_member) : "";
         markers.push_back({path.empty() ? beckon::plot::PathPose{std::nan(""), 0, 0} : path.back(),
-                           text.empty() ? s->data.at("action").as_string() : text});
+                           text.empty() ? beckon::json::to_string(beckon::json::at(s->data, "action")) : text});
       }
     } catch (const beckon::JsonError& e) {
       throw std::runtime_error(log + ":" + std::to_string(s->line) + ": " + s->topic + ": " +

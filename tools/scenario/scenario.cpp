@@ -648,9 +648,9 @@ Session write_session(const Scenario& s, double gap_s, const fs::path& dir) {
 namespace {
 
 std::optional<double> number_slot(const Json& slots, std::string_view key) {
-  for (const Json& kv : slots.as_array()) {
-    if (kv.at("key").as_string() != key) continue;
-    const std::string& text = kv.at("value").as_string();
+  for (const Json& kv : json::to_array(slots)) {
+    if (json::to_string(json::at(kv, "key")) != key) continue;
+    const std::string& text = json::to_string(json::at(kv, "value"));
     char* stop = nullptr;
     const double v = std::strtod(text.c_str(), &stop);
     if (stop == text.c_str() || *stop != '\0' || !std::isfinite(v)) return std::nullopt;
@@ -680,35 +680,35 @@ Observed read_bus_log(const Scenario& s, const fs::path& bus_log) {
     if (sample->topic == s.command_topic && sample->type == intent_type) {
       Command c;
       c.t_s = double(sample->t_ns) * 1e-9;
-      c.action = d.at("action").as_string();
-      c.angle_deg = number_slot(d.at("slots"), "angle");
-      c.distance_m = number_slot(d.at("slots"), "distance");
-      c.confidence = d.at("confidence").as_double();
-      for (const Json& m : d.at("modalities").as_array()) c.modalities.push_back(m.as_string());
-      c.text = d.at("text").as_string();
+      c.action = json::to_string(json::at(d, "action"));
+      c.angle_deg = number_slot(json::at(d, "slots"), "angle");
+      c.distance_m = number_slot(json::at(d, "slots"), "distance");
+      c.confidence = json::to_double(json::at(d, "confidence"));
+      for (const Json& m : json::to_array(json::at(d, "modalities"))) c.modalities.push_back(json::to_string(m));
+      c.text = json::to_string(json::at(d, "text"));
       o.commands.push_back(std::move(c));
     } else if (sample->topic == s.intent_topic && sample->type == intent_type) {
-      const double confidence = d.at("confidence").as_double();
-      o.heard.push_back(d.at("action").as_string() + " '" + d.at("text").as_string() + "' (" + fixed(confidence, 2) + ")");
+      const double confidence = json::to_double(json::at(d, "confidence"));
+      o.heard.push_back(json::to_string(json::at(d, "action")) + " '" + json::to_string(json::at(d, "text")) + "' (" + fixed(confidence, 2) + ")");
       o.heard_at.push_back({double(sample->t_ns) * 1e-9, confidence});
       o.best_intent_confidence = std::max(o.best_intent_confidence, confidence);
     } else if (sample->topic == s.gesture_topic && sample->type == gesture_type) {
-      const double confidence = d.at("confidence").as_double();
-      if (d.at("rejected").as_bool()) {
-        o.seen.push_back("rejected: " + d.at("reason").as_string());
+      const double confidence = json::to_double(json::at(d, "confidence"));
+      if (json::to_bool(json::at(d, "rejected"))) {
+        o.seen.push_back("rejected: " + json::to_string(json::at(d, "reason")));
         o.seen_at.push_back({double(sample->t_ns) * 1e-9, -1});
       } else {
-        o.seen.push_back(d.at("label").as_string() + " (" + fixed(confidence, 2) + ")");
+        o.seen.push_back(json::to_string(json::at(d, "label")) + " (" + fixed(confidence, 2) + ")");
         o.seen_at.push_back({double(sample->t_ns) * 1e-9, confidence});
         o.best_gesture_confidence = std::max(o.best_gesture_confidence, confidence);
       }
     } else if (sample->topic == s.odometry_topic) {
-      const Json& pose = d.at("pose").at("pose");
-      const Json& q = pose.at("orientation");
-      const double qx = q.at("x").as_double(), qy = q.at("y").as_double(), qz = q.at("z").as_double(),
-                   qw = q.at("w").as_double();
-      o.x = pose.at("position").at("x").as_double();
-      o.y = pose.at("position").at("y").as_double();
+      const Json& pose = json::at(json::at(d, "pose"), "pose");
+      const Json& q = json::at(pose, "orientation");
+      const double qx = json::to_double(json::at(q, "x")), qy = json::to_double(json::at(q, "y")), qz = json::to_double(json::at(q, "z")),
+                   qw = json::to_double(json::at(q, "w"));
+      o.x = json::to_double(json::at(json::at(pose, "position"), "x"));
+      o.y = json::to_double(json::at(json::at(pose, "position"), "y"));
       const double yaw = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
       o.yaw_deg = yaw * 180 / std::numbers::pi;
       o.path.push_back({double(sample->t_ns) * 1e-9, *o.x, *o.y, yaw});

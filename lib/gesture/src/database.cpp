@@ -66,16 +66,16 @@ void save_database(const TemplateDatabase& db, const fs::path& path) {
   // Header through Json; the frames are written by hand, as shortest floats, one template per
   // line, so the file stays small and diff-able.
   std::string out = "{\"format\":";
-  out += Json(kDatabaseFormat).dump();
+  out += json::dump(Json(kDatabaseFormat));
   out += ",\"version\":" + std::to_string(kDatabaseVersion);
-  out += ",\"created_by\":" + Json(db.created_by).dump();
-  out += ",\"features\":" + features.dump();
-  out += ",\"reject_distance\":" + Json(db.reject_distance).dump();
+  out += ",\"created_by\":" + json::dump(Json(db.created_by));
+  out += ",\"features\":" + json::dump(features);
+  out += ",\"reject_distance\":" + json::dump(Json(db.reject_distance));
   out += ",\"templates\":[\n";
   for (std::size_t t = 0; t < db.templates.size(); ++t) {
     const Template& tp = db.templates[t];
     const TemplateInfo info = t < db.info.size() ? db.info[t] : TemplateInfo{};
-    out += "{\"label\":" + Json(tp.label).dump() + ",\"source\":" + Json(info.source).dump() +
+    out += "{\"label\":" + json::dump(Json(tp.label)) + ",\"source\":" + json::dump(Json(info.source)) +
            ",\"subject\":" + std::to_string(info.subject) + ",\"dims\":" + std::to_string(tp.sequence.dims()) +
            ",\"frames\":" + std::to_string(tp.sequence.length()) + ",\"values\":[";
     const auto& v = tp.sequence.values();
@@ -102,40 +102,40 @@ TemplateDatabase load_database(const fs::path& path) {
   const std::string where = path.string() + ": ";
   Json doc;
   try {
-    doc = Json::parse(buffer.str());
+    doc = json::parse(buffer.str());
   } catch (const JsonError& e) {
     throw DatabaseError(where + "not a gesture database (JSON: " + e.what() + ")");
   }
   try {
-    const Json* format = doc.is_object() ? doc.find("format") : nullptr;
-    if (!format || !format->is_string() || format->as_string() != kDatabaseFormat)
+    const Json* format = json::find(doc, "format");
+    if (!format || !format->is_string() || json::to_string(*format) != kDatabaseFormat)
       throw DatabaseError(where + "not a gesture database (\"format\" must be \"" + kDatabaseFormat + "\")");
-    const std::int64_t version = doc.at("version").as_int();
+    const std::int64_t version = json::to_int(json::at(doc, "version"));
     if (version != kDatabaseVersion)
       throw DatabaseError(where + "database version " + std::to_string(version) + "; this beckon reads version " +
                           std::to_string(kDatabaseVersion) + " (train it again)");
     TemplateDatabase db;
-    if (const Json* c = doc.find("created_by"); c && c->is_string()) db.created_by = c->as_string();
-    const Json& features = doc.at("features");
-    db.features.set = parse_feature_set(features.at("set").as_string());
-    db.features.origin = parse_origin(features.at("origin").as_string());
-    db.features.follow_origin = features.at("follow_origin").as_bool();
-    db.features.leg_weight = static_cast<float>(features.at("leg_weight").as_double());
-    db.features.min_confidence = static_cast<float>(features.at("min_confidence").as_double());
-    db.features.velocity_weight = static_cast<float>(features.at("velocity_weight").as_double());
-    db.features.center = features.at("center").as_bool();
-    db.reject_distance = doc.at("reject_distance").as_double();
+    if (const Json* c = json::find(doc, "created_by"); c && c->is_string()) db.created_by = json::to_string(*c);
+    const Json& features = json::at(doc, "features");
+    db.features.set = parse_feature_set(json::to_string(json::at(features, "set")));
+    db.features.origin = parse_origin(json::to_string(json::at(features, "origin")));
+    db.features.follow_origin = json::to_bool(json::at(features, "follow_origin"));
+    db.features.leg_weight = static_cast<float>(json::to_double(json::at(features, "leg_weight")));
+    db.features.min_confidence = static_cast<float>(json::to_double(json::at(features, "min_confidence")));
+    db.features.velocity_weight = static_cast<float>(json::to_double(json::at(features, "velocity_weight")));
+    db.features.center = json::to_bool(json::at(features, "center"));
+    db.reject_distance = json::to_double(json::at(doc, "reject_distance"));
     if (!(db.reject_distance >= 0) || !std::isfinite(db.reject_distance))
       throw DatabaseError(where + "reject_distance must be a finite number >= 0");
     std::size_t index = 0;
     std::size_t dims = 0;
-    for (const Json& t : doc.at("templates").as_array()) {
+    for (const Json& t : json::to_array(json::at(doc, "templates"))) {
       const std::string at = where + "template " + std::to_string(index++) + ": ";
-      const std::string label = t.at("label").as_string();
+      const std::string label = json::to_string(json::at(t, "label"));
       if (label.empty()) throw DatabaseError(at + "empty label");
-      const auto d = static_cast<std::size_t>(t.at("dims").as_int());
-      const auto frames = static_cast<std::size_t>(t.at("frames").as_int());
-      const JsonArray& values = t.at("values").as_array();
+      const auto d = static_cast<std::size_t>(json::to_int(json::at(t, "dims")));
+      const auto frames = static_cast<std::size_t>(json::to_int(json::at(t, "frames")));
+      const Json::array_t& values = json::to_array(json::at(t, "values"));
       if (d == 0 || frames == 0 || values.size() != d * frames)
         throw DatabaseError(at + "has " + std::to_string(values.size()) + " values, not dims x frames = " +
                             std::to_string(d) + " x " + std::to_string(frames));
@@ -144,15 +144,15 @@ TemplateDatabase load_database(const fs::path& path) {
       dims = d;
       std::vector<float> v;
       v.reserve(values.size());
-      for (const Json& x : values) v.push_back(static_cast<float>(x.as_double()));
+      for (const Json& x : values) v.push_back(static_cast<float>(json::to_double(x)));
       try {
         db.templates.push_back({label, Sequence(d, std::move(v))});
       } catch (const DtwError& e) {
         throw DatabaseError(at + e.what());
       }
       TemplateInfo info;
-      if (const Json* s = t.find("source"); s && s->is_string()) info.source = s->as_string();
-      if (const Json* s = t.find("subject"); s && s->is_integer()) info.subject = static_cast<int>(s->as_int());
+      if (const Json* s = json::find(t, "source"); s && s->is_string()) info.source = json::to_string(*s);
+      if (const Json* s = json::find(t, "subject"); s && s->is_number_integer()) info.subject = static_cast<int>(json::to_int(*s));
       db.info.push_back(std::move(info));
     }
     if (db.templates.empty()) throw DatabaseError(where + "holds no templates");

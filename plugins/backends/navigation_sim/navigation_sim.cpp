@@ -58,7 +58,7 @@ class NavigationSim : public beckon::Plugin {
         {Param::path("map", "",
                      "map_server YAML of the occupancy map; empty = an open 20 m x 20 m floor "
                      "around the start"),
-         Param::list("start", beckon::Json::parse("[0, 0, 0]"),
+         Param::list("start", beckon::json::parse("[0, 0, 0]"),
                      "start pose [x m, y m, yaw deg] in the map frame"),
          Param::real("radius", 0.35,
                      "robot radius kept from walls by paths, and its bumper's reach")

@@ -57,11 +57,11 @@ Json default_gestures() {
 
 std::map<std::string, std::string> string_map(const Json& json, const std::string& param) {
   std::map<std::string, std::string> out;
-  for (const auto& [key, value] : json.as_object()) {
+  for (const auto& [key, value] : beckon::json::to_object(json)) {
     if (!value.is_string())
       throw std::invalid_argument("parameter '" + param + "': '" + key +
                                   "' must map to a command name (a string)");
-    out[key] = value.as_string();
+    out[key] = beckon::json::to_string(value);
   }
   return out;
 }

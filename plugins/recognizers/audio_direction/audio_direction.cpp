@@ -34,12 +34,12 @@ std::vector<doa::Point> parse_positions(const beckon::Json& list) {
     return std::runtime_error("mic_positions: " + why +
                               " (give numbers in metres along y, left positive, or [x, y] pairs)");
   };
-  for (const beckon::Json& item : list.as_array()) {
+  for (const beckon::Json& item : beckon::json::to_array(list)) {
     if (item.is_number()) {
-      mics.push_back({0.0, item.as_double()});
-    } else if (item.is_array() && item.as_array().size() == 2 && item.as_array()[0].is_number() &&
-               item.as_array()[1].is_number()) {
-      mics.push_back({item.as_array()[0].as_double(), item.as_array()[1].as_double()});
+      mics.push_back({0.0, beckon::json::to_double(item)});
+    } else if (item.is_array() && beckon::json::to_array(item).size() == 2 && beckon::json::to_array(item)[0].is_number() &&
+               beckon::json::to_array(item)[1].is_number()) {
+      mics.push_back({beckon::json::to_double(beckon::json::to_array(item)[0]), beckon::json::to_double(beckon::json::to_array(item)[1])});
     } else {
       throw bad("item " + std::to_string(mics.size()) + " is neither a number nor an [x, y] pair");
     }

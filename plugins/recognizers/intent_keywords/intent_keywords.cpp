@@ -156,15 +156,15 @@ std::vector<Action> parse_table(const beckon::Json& table) {
   if (!table.is_object() || table.size() == 0)
     throw std::invalid_argument("parameter 'table' must map at least one action to a list of phrases");
   std::vector<Action> actions;
-  for (const auto& [name, value] : table.as_object()) {
+  for (const auto& [name, value] : beckon::json::to_object(table)) {
     if (name.empty()) throw std::invalid_argument("parameter 'table': an action has an empty name");
     if (value.is_string()) throw bad(name, "must map to a list of phrases, not a single string");
     if (!value.is_array() || value.size() == 0) throw bad(name, "must map to a non-empty list of phrases");
     Action action{name, {}};
-    for (const beckon::Json& phrase : value.as_array()) {
+    for (const beckon::Json& phrase : beckon::json::to_array(value)) {
       if (!phrase.is_string()) throw bad(name, "has a phrase that is not a string");
-      Words words = words_of(phrase.as_string());
-      if (words.empty()) throw bad(name, "has a phrase without words ('" + phrase.as_string() + "')");
+      Words words = words_of(beckon::json::to_string(phrase));
+      if (words.empty()) throw bad(name, "has a phrase without words ('" + beckon::json::to_string(phrase) + "')");
       action.phrases.push_back(std::move(words));
     }
     actions.push_back(std::move(action));

@@ -53,10 +53,10 @@ class ReplayFile : public beckon::Plugin {
     topics_ = param<std::vector<std::string>>("topics");
     remap_.clear();
     const Json remap = param_json("remap");  // kept alive: the loop walks into it
-    for (const auto& [from, to] : remap.as_object()) {
-      if (!to.is_string() || to.as_string().empty())
+    for (const auto& [from, to] : beckon::json::to_object(remap)) {
+      if (!to.is_string() || beckon::json::to_string(to).empty())
         throw std::runtime_error("remap: '" + from + "' must map to a topic name");
-      remap_[from] = to.as_string();
+      remap_[from] = beckon::json::to_string(to);
     }
     realtime_ = param<bool>("realtime");
     speed_ = param<double>("speed");

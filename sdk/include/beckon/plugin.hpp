@@ -255,22 +255,22 @@ class Plugin {
   Json param_json(std::string_view param_name) const {
     const char* text = host_.param(host_.ctx, std::string(param_name).c_str());
     if (!text) throw std::logic_error("parameter '" + std::string(param_name) + "' is not declared");
-    return Json::parse(text);
+    return json::parse(text);
   }
   template <class T>
   T param(std::string_view param_name) const {
     const Json v = param_json(param_name);
-    if constexpr (std::is_same_v<T, bool>) return v.as_bool();
-    else if constexpr (std::is_integral_v<T>) return static_cast<T>(v.as_int());
-    else if constexpr (std::is_floating_point_v<T>) return static_cast<T>(v.as_double());
-    else if constexpr (std::is_same_v<T, std::string>) return v.as_string();
+    if constexpr (std::is_same_v<T, bool>) return json::to_bool(v);
+    else if constexpr (std::is_integral_v<T>) return static_cast<T>(json::to_int(v));
+    else if constexpr (std::is_floating_point_v<T>) return static_cast<T>(json::to_double(v));
+    else if constexpr (std::is_same_v<T, std::string>) return json::to_string(v);
     else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
       std::vector<std::string> out;
-      for (const Json& item : v.as_array()) out.push_back(item.as_string());
+      for (const Json& item : json::to_array(v)) out.push_back(json::to_string(item));
       return out;
     } else if constexpr (std::is_same_v<T, std::vector<double>>) {
       std::vector<double> out;
-      for (const Json& item : v.as_array()) out.push_back(item.as_double());
+      for (const Json& item : json::to_array(v)) out.push_back(json::to_double(item));
       return out;
     } else {
       static_assert(std::is_same_v<T, Json>, "param<T>: use bool, integers, double, string, "
@@ -613,8 +613,8 @@ class LibraryRegistry {
     Entry& e = entries_.emplace_back();
     e.info = P::info();
     for (const Param& p : e.info.params) {
-      e.texts.push_back(p.default_value ? p.default_value->dump() : std::string());
-      e.texts.push_back(p.example ? p.example->dump() : std::string());
+      e.texts.push_back(p.default_value ? json::dump(*p.default_value) : std::string());
+      e.texts.push_back(p.example ? json::dump(*p.example) : std::string());
     }
     for (const Param& p : e.info.params) {
       auto& allowed = e.allowed.emplace_back();

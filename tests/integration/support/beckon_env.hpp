@@ -79,7 +79,7 @@ inline std::vector<Json> json_lines(const std::string& text) {
     start = end + 1;
     if (line.empty()) continue;
     try {
-      out.push_back(Json::parse(line));
+      out.push_back(json::parse(line));
     } catch (const JsonError&) {
     }
   }
@@ -93,21 +93,20 @@ inline std::optional<double> number_at(const Json& j, const std::string& path) {
   while (start <= path.size()) {
     const std::size_t dot = path.find('.', start);
     const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!cur->is_object()) return std::nullopt;
-    cur = cur->find(key);
+    cur = json::find(*cur, key);
     if (!cur) return std::nullopt;
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
   if (!cur->is_number()) return std::nullopt;
-  return cur->as_double();
+  return json::to_double(*cur);
 }
 
 inline std::optional<std::string> string_at(const Json& j, const std::string& key) {
   if (!j.is_object()) return std::nullopt;
-  const Json* v = j.find(key);
+  const Json* v = json::find(j, key);
   if (!v || !v->is_string()) return std::nullopt;
-  return v->as_string();
+  return json::to_string(*v);
 }
 
 // configs/demo.yaml copied into dir (with the other files of configs/, so its commands file

@@ -59,7 +59,7 @@ inline std::string header_line(const std::vector<TopicInfo>& topics) {
   h["format"] = Json(kFormat);
   h["version"] = Json(kVersion);
   h["topics"] = std::move(list);
-  return h.dump();
+  return json::dump(h);
 }
 
 inline std::string sample_line(std::int64_t t_ns, const std::string& topic, const std::string& type, Json data) {
@@ -68,14 +68,14 @@ inline std::string sample_line(std::int64_t t_ns, const std::string& topic, cons
   line["topic"] = Json(topic);
   line["type"] = Json(type);
   line["data"] = std::move(data);
-  return line.dump();
+  return json::dump(line);
 }
 
 // Sets data.header.stamp (when the sample has a header) to t_ns: played back samples carry the
 // time they are sent, as live ones do.
 inline void restamp(Json& data, std::int64_t t_ns) {
   if (!data.is_object()) return;
-  for (auto& [key, header] : data.as_object()) {
+  for (auto& [key, header] : json::to_object(data)) {
     if (key != "header" || !header.is_object()) continue;
     Json stamp = Json::object();
     stamp["sec"] = Json(static_cast<long long>(t_ns / 1'000'000'000));
@@ -102,26 +102,26 @@ class Reader {
       if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
       Json j;
       try {
-        j = Json::parse(text);
+        j = json::parse(text);
       } catch (const JsonError& e) {
         throw error(std::string("not a JSON line: ") + e.what());
       }
       if (!j.is_object()) throw error("not a JSON object");
-      if (const Json* format = j.find("format")) {
+      if (const Json* format = json::find(j, "format")) {
         read_header(j, *format);
         continue;
       }
       try {
         Sample s;
         s.line = line_;
-        s.t_ns = j.at("t").as_int();
-        s.topic = j.at("topic").as_string();
-        if (const Json* type = j.find("type")) s.type = type->as_string();
+        s.t_ns = json::to_int(json::at(j, "t"));
+        s.topic = json::to_string(json::at(j, "topic"));
+        if (const Json* type = json::find(j, "type")) s.type = json::to_string(*type);
         else
           for (const TopicInfo& t : topics_)
             if (t.topic == s.topic) s.type = t.type;
         if (s.type.empty()) throw error("no type for topic '" + s.topic + "' (neither on the line nor in the header)");
-        s.data = j.at("data");
+        s.data = json::at(j, "data");
         if (!s.data.is_object()) throw error("\"data\" must be an object");
         return s;
       } catch (const JsonError& e) {
@@ -138,17 +138,17 @@ class Reader {
   }
 
   void read_header(const Json& j, const Json& format) {
-    if (!format.is_string() || format.as_string() != kFormat)
+    if (!format.is_string() || json::to_string(format) != kFormat)
       throw error("not a beckon recording (\"format\" must be \"" + std::string(kFormat) + "\")");
     try {
-      if (j.at("version").as_int() != kVersion)
-        throw error("recording version " + std::to_string(j.at("version").as_int()) + "; this beckon reads version " +
+      if (json::to_int(json::at(j, "version")) != kVersion)
+        throw error("recording version " + std::to_string(json::to_int(json::at(j, "version"))) + "; this beckon reads version " +
                     std::to_string(kVersion));
-      if (const Json* list = j.find("topics"))
-        for (const Json& t : list->as_array()) {
-          TopicInfo info{t.at("topic").as_string(), t.at("type").as_string()};
-          if (const Json* r = t.find("reliable")) info.reliable = r->as_bool();
-          if (const Json* l = t.find("latched")) info.latched = l->as_bool();
+      if (const Json* list = json::find(j, "topics"))
+        for (const Json& t : json::to_array(*list)) {
+          TopicInfo info{json::to_string(json::at(t, "topic")), json::to_string(json::at(t, "type"))};
+          if (const Json* r = json::find(t, "reliable")) info.reliable = json::to_bool(*r);
+          if (const Json* l = json::find(t, "latched")) info.latched = json::to_bool(*l);
           topics_.push_back(std::move(info));
         }
     } catch (const JsonError& e) {
