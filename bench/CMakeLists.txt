@@ -64,3 +64,12 @@ target_compile_options(scitos_bench PRIVATE ${BECKON_WARNINGS})
 target_compile_definitions(scitos_bench PRIVATE BECKON_BENCH_BECKON_EXE="$<TARGET_FILE:beckon>")
 set_target_properties(scitos_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_dependencies(scitos_bench beckon interpreter scitos navigation_sim)
+
+# Resampling: libsoxr (beckon::audio) next to the hand-written windowed sinc it replaced, speed and
+# quality: `build/bench/resample_bench`.
+if(TARGET beckon_audio)
+  add_executable(resample_bench resample_bench.cpp)
+  target_link_libraries(resample_bench PRIVATE beckon::audio benchmark::benchmark)
+  target_compile_options(resample_bench PRIVATE ${BECKON_WARNINGS})
+  set_target_properties(resample_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endif()

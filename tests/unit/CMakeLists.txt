@@ -42,7 +42,7 @@ beckon_unit_test(unit_runtime 153 test_runtime.cpp)
 beckon_unit_test(unit_json 154 test_json.cpp)
 beckon_unit_test(unit_concurrency 155 test_concurrency.cpp)
 beckon_unit_test(unit_audio 156 test_audio.cpp)
-target_link_libraries(unit_audio PRIVATE beckon_audio)
+target_link_libraries(unit_audio PRIVATE beckon_audio beckon_dep::sndfile)
 add_dependencies(unit_audio audio_file)
 # The team's shared corpora live next to the repository (../shared); the test skips without them.
 target_compile_definitions(unit_audio PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

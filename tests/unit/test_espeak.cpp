@@ -111,7 +111,7 @@ class EspeakPlugin : public ::testing::Test {
 TEST_F(EspeakPlugin, SentenceBecomesWavAndSpeakingGoesTrueThenFalse) {
   say("go forward");
   ASSERT_TRUE(wait_until([&] { return fs::exists(wav(1)); })) << "no " << wav(1);
-  const audio::Pcm16 sound = audio::read_wav(wav(1));
+  const audio::Pcm16 sound = audio::read_sound(wav(1));
   const int espeak_rate = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr, espeakINITIALIZE_DONT_EXIT);
   EXPECT_EQ(sound.sample_rate, static_cast<std::uint32_t>(espeak_rate));
   EXPECT_EQ(sound.channels, 1);
@@ -166,8 +166,8 @@ TEST_F(EspeakPlugin, QueuedSentencesAreSpokenInOrder) {
   say("turn left and then go forward two metres");
   ASSERT_TRUE(wait_until([&] { return fs::exists(wav(2)); }));
   ASSERT_TRUE(ends_quiet_after(2));
-  const audio::Pcm16 first = audio::read_wav(wav(1));
-  const audio::Pcm16 second = audio::read_wav(wav(2));
+  const audio::Pcm16 first = audio::read_sound(wav(1));
+  const audio::Pcm16 second = audio::read_sound(wav(2));
   EXPECT_LT(first.duration_s(), second.duration_s()) << "the long sentence must be the second file";
   std::vector<std::string> spoken;
   for (const StateSeen& s : seen_)

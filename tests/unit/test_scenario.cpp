@@ -163,7 +163,7 @@ TEST(ScenarioTracks, AudioAndSkeletonTracksPlaceEventsAtTheirTimes) {
     expect: []
 )"));
   const Tracks t = write_tracks(s.cases[0], 1.0, dir.path() / "case");
-  const audio::Pcm16 track = audio::read_wav(t.audio);
+  const audio::Pcm16 track = audio::read_sound(t.audio);
   EXPECT_EQ(track.sample_rate, 16000u);
   EXPECT_EQ(track.channels, 1);
   const auto first_sound = std::find_if(track.samples.begin(), track.samples.end(), [](std::int16_t v) { return std::abs(v) > 500; });

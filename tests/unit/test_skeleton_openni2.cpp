@@ -1,7 +1,7 @@
 // skeleton.openni2 in-process. Without NiTE2 (never installed here, and there is no camera): with
 // missing_device: error configure fails naming libNiTE2.so; with wait the instance comes up, says
 // so once, publishes nothing and goes down cleanly. The tracking path runs against a stand-in for
-// NiTE2 and OpenNI2 (plugins/sensors/skeleton_openni2/fake_nite2.cpp: two people, one of whom
+// NiTE2 and OpenNI2 (tests/unit/fake_nite2.cpp: two people, one of whom
 // becomes tracked), which checks the plugin's side of the binding: what it calls in which order,
 // that it releases everything, and the joints it publishes. Real NiTE2 stays untested.
 #include <dlfcn.h>
@@ -58,10 +58,12 @@ class CaptureStderr {
   std::streambuf* old_;
 };
 
-// The stand-in's controls and counters.
+// The stand-in's controls and counters. Loaded into the global scope before the plugin, for the
+// whole process (it is never unloaded): the plugin links libOpenNI2, and symbols of the global
+// scope come first, so its oni* calls reach the stand-in.
 class Fake {
  public:
-  Fake() : handle_(dlopen(BECKON_FAKE_NITE2, RTLD_NOW | RTLD_LOCAL)) {
+  Fake() : handle_(dlopen(BECKON_FAKE_NITE2, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE)) {
     if (!handle_) return;
     set_devices_ = reinterpret_cast<void (*)(int)>(dlsym(handle_, "fake_nite2_set_devices"));
     reset_ = reinterpret_cast<void (*)()>(dlsym(handle_, "fake_nite2_reset"));
@@ -119,10 +121,10 @@ class SkeletonOpenNi2 : public ::testing::Test {
     if (rt_) rt_->stop();
   }
 
-  // Parameters that make the plugin load the stand-in for both libraries.
+  // Parameters that make the plugin load the stand-in for NiTE2 (it stands in for OpenNI2 too:
+  // Fake loads it globally, so its oni* functions come before libOpenNI2's).
   static std::string faked(const std::string& more = {}) {
-    return "{nite_library: '" + std::string(BECKON_FAKE_NITE2) + "', openni_library: '" +
-           std::string(BECKON_FAKE_NITE2) + "'" + (more.empty() ? "" : ", " + more) + "}";
+    return "{nite_library: '" + std::string(BECKON_FAKE_NITE2) + "'" + (more.empty() ? "" : ", " + more) + "}";
   }
 
   // A realtime deployment of one skeleton.openni2; its Skeletons reach reader_ without loss.

@@ -58,7 +58,7 @@ std::optional<std::vector<std::int16_t>> espeak(const TempDir& dir, const std::s
   const std::string cmd = "espeak-ng -v " + voice + " -s " + std::to_string(speed) + " -w '" + wav.string() +
                           "' \"" + text + "\" > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) return std::nullopt;
-  audio::Pcm16 pcm = audio::resample(audio::downmix_to_mono(audio::read_wav(wav)), kRate);
+  audio::Pcm16 pcm = audio::resample(audio::downmix_to_mono(audio::read_sound(wav)), kRate);
   return pcm.samples;
 }
 

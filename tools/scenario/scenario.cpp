@@ -481,7 +481,7 @@ audio::Pcm16 speech_of(const Event& e, const fs::path& dir, int index) {
       if (run_program({"espeak-ng", "-v", "en-us", "-s", "150", "-w", wav.string(), "--", e.text}, dir / "espeak.log",
                       {}, 60) != 0)
         throw ScenarioError(e.where + ": espeak-ng could not speak '" + e.text + "' (is espeak-ng installed?)");
-      pcm = audio::read_wav(wav);
+      pcm = audio::read_sound(wav);
     } else {
       pcm = audio::read_audio_file(e.file);
     }

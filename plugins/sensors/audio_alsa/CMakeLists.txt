@@ -1,4 +1,4 @@
-# audio.alsa loads libasound.so.2 at run time (dlopen) and declares the few alsa-lib functions it
-# calls itself (alsa_capture.cpp), so building it needs no alsa-lib headers (libasound2-dev).
+# audio.alsa: live capture with alsa-lib (Debian: libasound2-dev), whose headers stay in
+# alsa_capture.cpp.
 beckon_add_plugin(audio_alsa SOURCES audio_alsa.cpp alsa_capture.cpp
-  LIBRARIES beckon::audio Threads::Threads ${CMAKE_DL_LIBS})
+  LIBRARIES beckon_dep::alsa beckon::audio Threads::Threads)

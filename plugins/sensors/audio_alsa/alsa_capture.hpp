@@ -1,5 +1,5 @@
-// One capture stream on an ALSA PCM device, through libasound.so.2 loaded at run time. Nothing of
-// alsa-lib shows here: its declarations stay in alsa_capture.cpp (see there for why).
+// One capture stream on an ALSA PCM device (alsa-lib, Debian: libasound2-dev). alsa-lib's headers
+// stay in alsa_capture.cpp: nothing here includes them.
 #pragma once
 
 #include <cstddef>
@@ -22,9 +22,8 @@ struct CaptureSettings {
 // one thread at a time (the capture thread while it runs, the controlling thread otherwise).
 class CaptureDevice {
  public:
-  // Loads alsa-lib, opens `device` for capture and sets the format. Throws std::runtime_error
-  // naming the plugin, the device and the cause (no library, no such device, busy, rate or
-  // channel count not supported, ...).
+  // Opens `device` for capture and sets the format. Throws std::runtime_error naming the plugin,
+  // the device and the cause (no such device, busy, rate or channel count not supported, ...).
   explicit CaptureDevice(const CaptureSettings& settings);
   ~CaptureDevice();
   CaptureDevice(const CaptureDevice&) = delete;
@@ -52,19 +51,12 @@ class CaptureDevice {
   // alsa-lib's text for an error code.
   std::string describe(int err) const;
 
-  struct Library;  // alsa-lib, loaded (alsa_capture.cpp)
-  struct Pcm;      // snd_pcm_t, never defined here: only pointers to it exist
+  struct Pcm;  // the open snd_pcm_t (alsa_capture.cpp)
 
  private:
-  struct Closer {
-    std::shared_ptr<const Library> alsa;  // kept loaded until the stream is closed
-    void operator()(Pcm* pcm) const;      // snd_pcm_close
-  };
-
   std::string params_problem(const CaptureSettings& settings) const;
 
-  std::shared_ptr<const Library> alsa_;
-  std::unique_ptr<Pcm, Closer> pcm_;
+  std::unique_ptr<Pcm> pcm_;
   std::string device_;
   std::size_t buffer_frames_ = 0;
   std::size_t period_frames_ = 0;

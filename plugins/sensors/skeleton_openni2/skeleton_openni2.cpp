@@ -2,17 +2,17 @@
 // OpenNI2 driver, Asus Xtion, PrimeSense Carmine) tracked by NiTE2: one beckon::msg::Skeleton per
 // tracked person per depth frame, in the REP 103 sensor frame.
 //
-// Why dlopen: NiTE2 is proprietary and in no distribution (users install it from their camera's
-// vendor) and OpenNI2 (Debian: libopenni2-0) is not a build dependency of beckon. So this file
-// declares the few C functions it calls and the structs it reads, and loads both libraries when an
-// instance is configured: the plugin builds everywhere and says at run time what is missing.
+// OpenNI2 (Debian: libopenni2-dev) is linked with its own headers. NiTE2, which does the skeleton
+// tracking, is proprietary and in no distribution (users install it from their camera's vendor),
+// so there are no headers to build against: this file declares the few C functions it calls and
+// the structs it reads, and loads libNiTE2.so when an instance is configured. The plugin builds
+// everywhere and says at run time what is missing.
 //
-// The declarations follow these headers (facts, not copies):
-//   NiTE 2.2.0.5 (NiteVersion.h): NiteCAPI.h, NiteCTypes.h, NiteCEnums.h, as NiTE 2.2 ships them
-//     (public copy: github.com/tomerfiliba/PrimeSense, res/include/). NiTE 2.0 betas differ: no
-//     poses[] in NiteUserData and user states numbered 0..3 instead of bit flags; not supported.
-//   OpenNI 2.2.0.23 (OniVersion.h): Include/OniCAPI.h, OniCTypes.h, OniCEnums.h of
-//     github.com/OpenNI/OpenNI2. ONI_API_VERSION = ONI_CREATE_API_VERSION(2, 2) = 2002.
+// The NiTE2 declarations follow NiTE 2.2.0.5's (NiteVersion.h) NiteCAPI.h, NiteCTypes.h and
+// NiteCEnums.h, as NiTE 2.2 ships them (public copy: github.com/tomerfiliba/PrimeSense,
+// res/include/); facts, not copies. NiTE 2.0 betas differ (no poses[] in NiteUserData, user
+// states numbered 0..3 instead of bit flags) and are not supported.
+#include <OniCAPI.h>
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -147,30 +147,6 @@ constexpr int kRightHip = 10;
 
 }  // namespace nite
 
-// --- OpenNI 2.2 C API (OniCAPI.h, OniCTypes.h, OniCEnums.h, OniVersion.h) ------------------------
-namespace oni {
-
-using Status = int;              // OniStatus
-constexpr Status kStatusOk = 0;  // ONI_STATUS_OK
-constexpr int kApiVersion = 2 * 1000 + 2;  // ONI_API_VERSION
-constexpr int kMaxStr = 256;               // ONI_MAX_STR
-struct DeviceInfo {
-  char uri[kMaxStr];
-  char vendor[kMaxStr];
-  char name[kMaxStr];
-  std::uint16_t usbVendorId;
-  std::uint16_t usbProductId;
-};
-static_assert(sizeof(DeviceInfo) == 772);
-
-using InitializeFn = Status (*)(int apiVersion);
-using ShutdownFn = void (*)();
-using GetDeviceListFn = Status (*)(DeviceInfo** devices, int* count);
-using ReleaseDeviceListFn = Status (*)(DeviceInfo* devices);
-using GetExtendedErrorFn = const char* (*)();
-
-}  // namespace oni
-
 const std::string kPrefix = "skeleton.openni2: ";  // every message names the plugin
 
 struct DlClose {
@@ -244,40 +220,10 @@ struct NiteApi {
   nite::FrameReleaseFn release_frame = nullptr;
 };
 
-// libOpenNI2, loaded, for the device check. The copy NiTE2 itself was linked against (its
-// libOpenNI2.so, already loaded with it) comes first, so that both talk to one OpenNI2.
-struct OpenNiApi {
-  explicit OpenNiApi(const std::string& library) : name(library) {
-    void* h = dlopen("libOpenNI2.so", kDlFlags | RTLD_NOLOAD);
-    if (h) {
-      name = "libOpenNI2.so";
-    } else {
-      h = dlopen(library.c_str(), kDlFlags);
-      if (!h)
-        throw std::runtime_error(kPrefix + library + " not found (OpenNI2 reaches the camera; " +
-                                 "Debian/Ubuntu: apt install libopenni2-0; " + dl_error() + ")");
-    }
-    handle.reset(h);
-    initialize = resolve<oni::InitializeFn>(h, name, "oniInitialize");
-    shutdown = resolve<oni::ShutdownFn>(h, name, "oniShutdown");
-    device_list = resolve<oni::GetDeviceListFn>(h, name, "oniGetDeviceList");
-    release_device_list = resolve<oni::ReleaseDeviceListFn>(h, name, "oniReleaseDeviceList");
-    extended_error = resolve<oni::GetExtendedErrorFn>(h, name, "oniGetExtendedError");
-  }
-
-  std::string last_error() const {
-    const char* text = extended_error();
-    return text && *text ? text : "no details";
-  }
-
-  std::string name;
-  DlHandle handle;
-  oni::InitializeFn initialize = nullptr;
-  oni::ShutdownFn shutdown = nullptr;
-  oni::GetDeviceListFn device_list = nullptr;
-  oni::ReleaseDeviceListFn release_device_list = nullptr;
-  oni::GetExtendedErrorFn extended_error = nullptr;
-};
+std::string openni_error() {
+  const char* text = oniGetExtendedError();
+  return text && *text ? text : "no details";
+}
 
 // Runs a function when it goes: the shutdown half of an init/shutdown pair of a C API.
 class AtExit {
@@ -315,7 +261,6 @@ beckon::skeleton::JointValue to_sensor_frame(const nite::SkeletonJoint& j, bool 
 
 struct Settings {
   std::string nite_library;
-  std::string openni_library;
   bool mirrored = false;
 };
 
@@ -324,14 +269,13 @@ struct Settings {
 class Tracker {
  public:
   explicit Tracker(const Settings& settings)
-      : nite_(std::make_shared<const NiteApi>(settings.nite_library)),
-        openni_(std::make_shared<const OpenNiApi>(settings.openni_library)) {
+      : nite_(std::make_shared<const NiteApi>(settings.nite_library)) {
     // Our own reference on OpenNI2 for the device check, held until NiTE2 is shut down: NiTE2
     // initialises the same OpenNI2 for itself, and an early oniShutdown must not pull it away.
-    if (const oni::Status rc = openni_->initialize(oni::kApiVersion); rc != oni::kStatusOk)
-      throw std::runtime_error(kPrefix + "OpenNI2 (" + openni_->name + ") did not initialise (status " +
-                               std::to_string(rc) + ": " + openni_->last_error() + ")");
-    oni_shutdown_ = AtExit([api = openni_] { api->shutdown(); });
+    if (const OniStatus rc = oniInitialize(ONI_API_VERSION); rc != ONI_STATUS_OK)
+      throw std::runtime_error(kPrefix + "OpenNI2 did not initialise (status " + std::to_string(rc) + ": " +
+                               openni_error() + ")");
+    oni_shutdown_ = AtExit([] { oniShutdown(); });
     device_ = first_device();
 
     if (const nite::Status rc = nite_->initialize(); rc != nite::kStatusOk)
@@ -405,13 +349,13 @@ class Tracker {
   }
 
   std::string first_device() const {
-    oni::DeviceInfo* list = nullptr;
+    OniDeviceInfo* list = nullptr;
     int count = 0;
-    if (const oni::Status rc = openni_->device_list(&list, &count); rc != oni::kStatusOk)
+    if (const OniStatus rc = oniGetDeviceList(&list, &count); rc != ONI_STATUS_OK)
       throw std::runtime_error(kPrefix + "OpenNI2 cannot list devices (status " + std::to_string(rc) + ": " +
-                               openni_->last_error() + ")");
-    const std::unique_ptr<oni::DeviceInfo, std::function<void(oni::DeviceInfo*)>> owned(
-        list, [api = openni_](oni::DeviceInfo* l) { api->release_device_list(l); });
+                               openni_error() + ")");
+    const std::unique_ptr<OniDeviceInfo, std::function<void(OniDeviceInfo*)>> owned(
+        list, [](OniDeviceInfo* l) { oniReleaseDeviceList(l); });
     if (count <= 0 || !list)
       throw std::runtime_error(
           kPrefix +
@@ -419,15 +363,14 @@ class Tracker {
           "libopenni2-0's PS1080 driver, a Kinect v1 libfreenect's OpenNI2 driver "
           "libFreenectDriver.so in OpenNI2's Drivers folder; lsusb should list it, and its udev "
           "rules must let this user open it)");
-    const oni::DeviceInfo& d = list[0];
-    const auto text = [](const char* field) { return std::string(field, strnlen(field, oni::kMaxStr)); };
+    const OniDeviceInfo& d = list[0];
+    const auto text = [](const char* field) { return std::string(field, strnlen(field, ONI_MAX_STR)); };
     std::string out = "'" + text(d.vendor) + " " + text(d.name) + "' (" + text(d.uri) + ")";
     if (count > 1) out += " (the first of " + std::to_string(count) + " devices)";
     return out;
   }
 
   std::shared_ptr<const NiteApi> nite_;
-  std::shared_ptr<const OpenNiApi> openni_;
   AtExit oni_shutdown_;
   std::string device_;
   AtExit nite_shutdown_;
@@ -466,9 +409,7 @@ class SkeletonOpenNi2 : public beckon::Plugin {
          Param::boolean("mirrored", false,
                         "the depth stream NiTE2 tracks is mirrored, so NiTE's x points to the "
                         "sensor's left (flips the sign of y)"),
-         Param::string("nite_library", "libNiTE2.so", "NiTE2's library: a name the loader finds, or a path"),
-         Param::string("openni_library", "libOpenNI2.so.0",
-                       "OpenNI2's library, when NiTE2 did not bring its own: a name or a path")},
+         Param::string("nite_library", "libNiTE2.so", "NiTE2's library: a name the loader finds, or a path")},
         {beckon::writes<beckon_msg_Skeleton>("skeleton", "humans/bodies/skeleton", beckon::Qos::sensor,
                                              "one frame per tracked body per depth frame (30 Hz)")}};
   }
@@ -480,7 +421,6 @@ class SkeletonOpenNi2 : public beckon::Plugin {
     frame_id_ = param<std::string>("frame_id");
     settings_.mirrored = param<bool>("mirrored");
     settings_.nite_library = param<std::string>("nite_library");
-    settings_.openni_library = param<std::string>("openni_library");
     out_ = publisher<beckon_msg_Skeleton>("skeleton");
     last_error_.clear();
     publish_failed_ = false;

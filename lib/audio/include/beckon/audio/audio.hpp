@@ -1,7 +1,8 @@
-// Audio for plugins: read WAV and headerless raw files into 16-bit PCM, resample with a
-// band-limited (Kaiser-windowed sinc) filter, downmix to mono. Library beckon::audio.
+// Audio for plugins: sound files into 16-bit PCM with libsndfile (WAV in every encoding it decodes,
+// FLAC, Ogg Vorbis, AIFF, ...; headerless s16le too), resampling with libsoxr, downmixing, and
+// WAV writing. Library beckon::audio.
 //
-//   beckon::audio::Pcm16 sound = beckon::audio::read_audio_file("hello.wav");
+//   beckon::audio::Pcm16 sound = beckon::audio::read_audio_file("hello.flac");
 //   sound = beckon::audio::resample(sound, 16000);
 //   sound = beckon::audio::downmix_to_mono(sound);
 //
@@ -43,11 +44,12 @@ struct RawFormat {
 inline constexpr std::uint32_t kMinSampleRate = 1000;
 inline constexpr std::uint32_t kMaxSampleRate = 768000;
 
-// RIFF/WAVE: PCM integer 8 (unsigned), 16, 24 and 32 bit, IEEE float 32 and 64 bit, plain or
-// WAVE_FORMAT_EXTENSIBLE, any channel count. Unknown chunks are skipped. `name` is what error
-// messages call the data (usually its file path).
-Pcm16 parse_wav(std::span<const std::byte> bytes, const std::string& name);
-Pcm16 read_wav(const std::filesystem::path& file);
+// A sound file in any format libsndfile reads, told by its content. Integer samples keep their
+// top 16 bits, floats in -1..1 are scaled (and clipped). A file whose data chunk is shorter than
+// its header declares (cut off while it was written) is refused, not played short. `name` is
+// what error messages call the data (usually its file path).
+Pcm16 decode_sound(std::span<const std::byte> bytes, const std::string& name);
+Pcm16 read_sound(const std::filesystem::path& file);
 
 // A PCM16 RIFF/WAVE file (any channel count), written under a temporary name and renamed, so a
 // reader watching the folder never sees half a file. Throws AudioError naming the file.
@@ -57,12 +59,12 @@ void write_wav(const std::filesystem::path& file, const Pcm16& pcm);
 Pcm16 parse_raw(std::span<const std::byte> bytes, RawFormat format, const std::string& name);
 Pcm16 read_raw(const std::filesystem::path& file, RawFormat format);
 
-// By extension: .raw and .pcm are headerless (raw_format), everything else is read as WAV.
+// By extension: .raw and .pcm are headerless (raw_format), everything else by its content.
 Pcm16 read_audio_file(const std::filesystem::path& file, RawFormat raw_format = {});
 bool is_raw_extension(const std::filesystem::path& file);
 
-// Band-limited resampling to target_rate (each channel separately). Content above the lower of
-// the two Nyquist frequencies is removed; the passband reaches ~90% of it. Same rate: a copy.
+// Resampling to target_rate with libsoxr's high-quality preset (each channel separately):
+// content above the lower of the two Nyquist frequencies is removed. Same rate: a copy.
 Pcm16 resample(const Pcm16& in, std::uint32_t target_rate);
 
 // The mean of all channels, one channel out. Mono in: a copy.
