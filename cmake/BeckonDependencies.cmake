@@ -3,13 +3,15 @@
 # plugins and tools that need them are left out of the build (docs/architecture.md lists which).
 # With an option ON and its package missing, configuring stops and names the Debian package.
 #
-# Always needed: Cyclone DDS (the bus), yaml-cpp (configs), and two header-only libraries,
-# nlohmann-json (the SDK's JSON type) and CLI11 (every command line).
+# Always needed: Cyclone DDS (the bus), yaml-cpp (configs), and three header-only libraries:
+# nlohmann-json (the SDK's JSON type), CLI11 (every command line) and nanoflann (k-d trees).
 find_package(CycloneDDS REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+find_package(nanoflann REQUIRED PATHS /usr/share/nanoflann/cmake)
+add_library(beckon_dep::nanoflann ALIAS nanoflann::nanoflann)
 
 option(BECKON_WITH_POCKETSPHINX "speech.pocketsphinx, beckon::speech and beckon eval speech (libpocketsphinx-dev)" ON)
 option(BECKON_WITH_ESPEAK "output.espeak (libespeak-ng-dev)" ON)

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <nanoflann.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,51 +17,50 @@ namespace fs = std::filesystem;
 
 // --- k-d tree -------------------------------------------------------------------------------
 
-KdTree::KdTree(std::vector<std::pair<std::string, Point>> points) : points_(std::move(points)) {
-  std::vector<std::size_t> order(points_.size());
-  std::iota(order.begin(), order.end(), 0);
-  nodes_.reserve(points_.size());
-  root_ = build(order, 0, order.size(), true);
-}
+// nanoflann reads the points through this adaptor (its dataset interface).
+struct KdTree::Index {
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Index>, Index, 2>;
 
-int KdTree::build(std::vector<std::size_t>& order, std::size_t begin, std::size_t end, bool split_x) {
-  if (begin >= end) return -1;
-  const std::size_t mid = begin + (end - begin) / 2;
-  const auto coordinate = [&](std::size_t i) { return split_x ? points_[i].second.x : points_[i].second.y; };
-  std::nth_element(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(mid),
-                   order.begin() + std::ptrdiff_t(end),
-                   [&](std::size_t a, std::size_t b) { return coordinate(a) < coordinate(b); });
-  const int index = int(nodes_.size());
-  nodes_.push_back({order[mid], -1, -1, split_x});
-  const int left = build(order, begin, mid, !split_x);
-  const int right = build(order, mid + 1, end, !split_x);
-  nodes_[std::size_t(index)].left = left;
-  nodes_[std::size_t(index)].right = right;
-  return index;
-}
+  explicit Index(std::vector<std::pair<std::string, Point>> p) : points(std::move(p)) { tree.buildIndex(); }
+
+  std::size_t kdtree_get_point_count() const { return points.size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return dim == 0 ? points[i].second.x : points[i].second.y; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;  // nanoflann computes it
+  }
+
+  std::vector<std::pair<std::string, Point>> points;
+  Tree tree{2, *this, nanoflann::KDTreeSingleIndexAdaptorParams(10)};
+};
+
+KdTree::KdTree() = default;
+KdTree::KdTree(std::vector<std::pair<std::string, Point>> points) : index_(std::make_unique<Index>(std::move(points))) {}
+KdTree::~KdTree() = default;
+KdTree::KdTree(KdTree&&) noexcept = default;
+KdTree& KdTree::operator=(KdTree&&) noexcept = default;
+
+std::size_t KdTree::size() const { return index_ ? index_->points.size() : 0; }
 
 std::vector<Nearby> KdTree::nearest(Point q, std::size_t k) const {
-  std::vector<Nearby> best;  // sorted, at most k
+  std::vector<Nearby> best;
+  k = std::min(k, size());
   if (k == 0) return best;
-  const auto better = [](const Nearby& a, const Nearby& b) {
+  const double query[2] = {q.x, q.y};
+  std::vector<std::uint32_t> indices(k);
+  std::vector<double> squared(k);
+  k = index_->tree.knnSearch(query, k, indices.data(), squared.data());
+  // Every point as far as the k-th too, so that ties are broken by name, not by the tree's order.
+  std::vector<std::pair<std::uint32_t, double>> within;
+  index_->tree.radiusSearch(query, squared[k - 1] * (1 + 1e-12) + 1e-300, within, nanoflann::SearchParams());
+  for (const auto& [i, d2] : within) {
+    const auto& [name, p] = index_->points[i];
+    best.push_back({name, p, std::hypot(p.x - q.x, p.y - q.y)});
+  }
+  std::sort(best.begin(), best.end(), [](const Nearby& a, const Nearby& b) {
     return a.distance < b.distance || (a.distance == b.distance && a.name < b.name);
-  };
-  // Depth first towards the query; the far side only when the splitting line is closer than the
-  // k-th best so far.
-  const auto visit = [&](auto&& self, int n) -> void {
-    if (n < 0) return;
-    const Node& node = nodes_[std::size_t(n)];
-    const auto& [name, p] = points_[node.point];
-    const Nearby here{name, p, std::hypot(p.x - q.x, p.y - q.y)};
-    if (best.size() < k || better(here, best.back())) {
-      best.insert(std::upper_bound(best.begin(), best.end(), here, better), here);
-      if (best.size() > k) best.pop_back();
-    }
-    const double delta = node.split_x ? q.x - p.x : q.y - p.y;
-    self(self, delta < 0 ? node.left : node.right);
-    if (best.size() < k || std::abs(delta) <= best.back().distance) self(self, delta < 0 ? node.right : node.left);
-  };
-  visit(visit, root_);
+  });
+  best.resize(std::min(best.size(), k));
   return best;
 }
 

@@ -5,7 +5,7 @@
 //     museum: [101.75, 25.83]
 //     students: [64.05, 14.68]
 //
-// answering "where are you" from the nearest room (a 2-d k-d tree) in the seed's three bands.
+// answering "where are you" from the nearest room (nanoflann's 2-d k-d tree) in the seed's three bands.
 // No DDS: fusion.interpreter and its tests use it directly.
 #pragma once
 
@@ -35,25 +35,22 @@ struct Nearby {
   double distance = 0;  // metres from the query
 };
 
-// Nearest-neighbour search over fixed points: a 2-d tree, split on x and y in turn at the median.
+// Nearest-neighbour search over fixed points: nanoflann's 2-d tree (Debian: libnanoflann-dev).
 class KdTree {
  public:
-  KdTree() = default;
+  KdTree();
   explicit KdTree(std::vector<std::pair<std::string, Point>> points);
+  ~KdTree();
+  KdTree(KdTree&&) noexcept;
+  KdTree& operator=(KdTree&&) noexcept;
   // The k nearest points, nearest first (fewer when there are fewer points); ties by name.
   std::vector<Nearby> nearest(Point query, std::size_t k) const;
-  std::size_t size() const { return points_.size(); }
+  std::size_t size() const;
+
+  struct Index;  // the points and nanoflann's tree over them (rooms.cpp)
 
  private:
-  struct Node {
-    std::size_t point;  // index into points_
-    int left = -1, right = -1;
-    bool split_x = true;
-  };
-  int build(std::vector<std::size_t>& order, std::size_t begin, std::size_t end, bool split_x);
-  std::vector<std::pair<std::string, Point>> points_;
-  std::vector<Node> nodes_;
-  int root_ = -1;
+  std::unique_ptr<Index> index_;
 };
 
 class RoomMap {
