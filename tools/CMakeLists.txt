@@ -10,7 +10,9 @@ function(beckon_tool name)
 endfunction()
 
 add_subdirectory(grammar)
+if(BECKON_WITH_SNDFILE)
+  add_subdirectory(scenario)  # cases become audio tracks
+endif()
 add_subdirectory(gesture)
-add_subdirectory(scenario)
 add_subdirectory(plot)
 add_subdirectory(eval)

@@ -135,6 +135,10 @@ set_tests_properties(integration.install.third_party_example PROPERTIES
   ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration" TIMEOUT 300
   # It installs the whole build tree, so it must see it complete; it also uses both cores.
   PROCESSORS 2)
+# 9b. the minimal build (every optional library OFF) builds and runs the demo
+add_test(NAME build.minimal
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/build/minimal_build.sh ${CMAKE_COMMAND} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/minimal)
+set_tests_properties(build.minimal PROPERTIES LABELS "build" TIMEOUT 1500 PROCESSORS 2)
 # 6. beckon grammar (no bus)
 beckon_integration_test(Grammar.ParsePrintsOneJsonObjectAndExitCodes 30)
 beckon_integration_test(Grammar.BadInputExitsTwoWithPositions 30)

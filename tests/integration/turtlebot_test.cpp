@@ -111,12 +111,14 @@ TEST(TurtleBotInterop, DrivesARos2PeerClosedOnItsOdometryAndStopsIt) {
     for (const std::string& line : lines(backend.err())) n += contains(line, "no odometry yet");
     return n;
   };
+  // The backend's reader knowing the keywords' writer (liveliness) does not mean the writer knows
+  // the reader yet: a command written in between reaches nobody (volatile QoS). A command neither
+  // taken nor refused within 3 s (the idle backend answers in milliseconds) is said again too.
   bool accepted = false;
   for (int attempt = 0; attempt < 50 && !accepted; ++attempt) {
     const std::size_t before = refusals();
     say("turn left");
-    ASSERT_TRUE(wait_until([&] { return contains(backend.out(), "left 90.0 deg at") || refusals() > before; }, 30))
-        << all();
+    wait_until([&] { return contains(backend.out(), "left 90.0 deg at") || refusals() > before; }, 3);
     accepted = contains(backend.out(), "left 90.0 deg at");
     if (!accepted) wait_until([] { return false; }, 0.2);
   }

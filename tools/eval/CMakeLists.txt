@@ -1,11 +1,18 @@
-# beckon-eval: `beckon eval speech|gestures|scenario`. Built without pocketsphinx, `eval speech`
-# says so.
-set(sources main.cpp gestures.cpp scenarios.cpp)
-set(libraries beckon::cli beckon::gesture beckon::plot beckon_scenario Threads::Threads)
-if(TARGET beckon_speech)
+# beckon-eval: `beckon eval speech|gestures|scenario`. An evaluator whose libraries a build leaves
+# out says so (unavailable.cpp).
+set(sources main.cpp gestures.cpp unavailable.cpp)
+set(libraries beckon::cli beckon::gesture beckon::plot Threads::Threads)
+set(with_speech 0)
+set(with_scenario 0)
+if(TARGET beckon_speech AND TARGET beckon_audio)
   list(APPEND sources speech.cpp)
   list(APPEND libraries beckon::speech beckon::grammar beckon::audio)
-else()
-  list(APPEND sources speech_unavailable.cpp)
+  set(with_speech 1)
+endif()
+if(TARGET beckon_scenario)
+  list(APPEND sources scenarios.cpp)
+  list(APPEND libraries beckon_scenario)
+  set(with_scenario 1)
 endif()
 beckon_tool(beckon-eval SOURCES ${sources} LIBRARIES ${libraries})
+target_compile_definitions(beckon-eval PRIVATE BECKON_EVAL_SPEECH=${with_speech} BECKON_EVAL_SCENARIO=${with_scenario})

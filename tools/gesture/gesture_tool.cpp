@@ -16,7 +16,9 @@
 #include "beckon/recording/recording.hpp"
 #include "beckon/skeleton/bridge.hpp"
 #include "beckon/skeleton/msr_action3d.hpp"
+#if BECKON_GESTURE_SYNTHETIC
 #include "scenario.hpp"
+#endif
 
 namespace beckon {
 namespace {
@@ -141,6 +143,7 @@ int train(const TrainOptions& o) {
 
 // The template database of the synthetic gestures scenarios can show: variants 0..N-1 of each,
 // segmented between resting poses as gesture.dtw segments a live stream.
+#if BECKON_GESTURE_SYNTHETIC
 int synthetic(const fs::path& output, int variants) {
   TemplateDatabase db;
   const SkeletonFrame body = scenario::standing_pose();
@@ -168,6 +171,14 @@ int synthetic(const fs::path& output, int variants) {
               scenario::synthetic_gestures().size(), db.reject_distance);
   return cli::kOk;
 }
+
+#else
+int synthetic(const fs::path&, int) {
+  std::cerr << "beckon gesture synthetic: this beckon was built without libsndfile (BECKON_WITH_SNDFILE), which the\n"
+               "scenarios' synthetic gestures come with\n";
+  return cli::kBadInput;
+}
+#endif
 
 int info(const std::string& file) {
   const TemplateDatabase db = load_database(file.c_str());

@@ -68,7 +68,7 @@ OccupancyGrid OccupancyGrid::load(const fs::path& yaml) {
     }
   return OccupancyGrid(pixels.cols, pixels.rows, resolution, at, std::move(cells));
 #else
-  (void)negate;
+  (void)negate, (void)at, (void)resolution, (void)occupied, (void)free;
   throw MapError(image.string() + ": cannot read map images: beckon was built without OpenCV (BECKON_WITH_OPENCV=OFF)");
 #endif
 }
