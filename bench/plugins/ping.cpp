@@ -28,25 +28,38 @@ class BenchPing : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"bench.ping", beckon::Kind::sensor, "1.0.0",
-            "Benchmark driver: round-trip latency or throughput against bench.pong.", "Apache-2.0",
-            {Param::string("mode", "latency", "latency, throughput or idle").one_of({"latency", "throughput", "idle"}),
-             Param::integer("payload", 0, "octets in Ping.payload (the sample is 20 + payload bytes of CDR)")
-                 .range(0, 1 << 20)
-                 .unit("B"),
-             Param::integer("warmup", 1000, "round trips sent before recording starts").range(0, 1e9),
-             Param::integer("count", 20000, "round trips recorded (latency) or samples sent (throughput)")
-                 .range(1, 1e9),
-             Param::real("rate", 0.0, "throughput mode: samples per second, 0 = as fast as possible")
-                 .range(0, 1e8)
-                 .unit("1/s"),
-             Param::integer("burst", 64, "throughput mode: samples written per executor turn").range(1, 100000),
-             Param::real("timeout", 30.0, "give up after this many seconds (handshake included)")
-                 .range(0.1, 3600)
-                 .unit("s"),
-             Param::path("results", "", "write the results here as JSON (empty: log only)")},
-            {beckon::writes<beckon_msg_Ping>("out", "bench/ping", beckon::Qos::command, "pings"),
-             beckon::reads<beckon_msg_Ping>("in", "bench/pong", beckon::Qos::command, "echoes")}};
+    return {
+        .name = "bench.ping",
+        .kind = beckon::Kind::sensor,
+        .version = "1.0.0",
+        .description = "Benchmark driver: round-trip latency or throughput against bench.pong.",
+        .license = "Apache-2.0",
+        .params = {Param::string("mode", "latency", "latency, throughput or idle")
+                       .one_of({"latency", "throughput", "idle"}),
+                   Param::integer(
+                       "payload", 0,
+                       "octets in Ping.payload (the sample is 20 + payload bytes of CDR)")
+                       .range(0, 1 << 20)
+                       .unit("B"),
+                   Param::integer("warmup", 1000, "round trips sent before recording starts")
+                       .range(0, 1e9),
+                   Param::integer("count", 20000,
+                                  "round trips recorded (latency) or samples sent (throughput)")
+                       .range(1, 1e9),
+                   Param::real("rate", 0.0,
+                               "throughput mode: samples per second, 0 = as fast as possible")
+                       .range(0, 1e8)
+                       .unit("1/s"),
+                   Param::integer("burst", 64, "throughput mode: samples written per executor turn")
+                       .range(1, 100000),
+                   Param::real("timeout", 30.0,
+                               "give up after this many seconds (handshake included)")
+                       .range(0.1, 3600)
+                       .unit("s"),
+                   Param::path("results", "", "write the results here as JSON (empty: log only)")},
+        .topics = {
+            beckon::writes<beckon_msg_Ping>("out", "bench/ping", beckon::Qos::command, "pings"),
+            beckon::reads<beckon_msg_Ping>("in", "bench/pong", beckon::Qos::command, "echoes")}};
   }
 
   void on_configure() override {
@@ -110,7 +123,7 @@ class BenchPing : public beckon::Plugin {
 
   void on_echo(const beckon_msg_Ping& s) {
     if (phase_ == Phase::handshake && s.seq >= kProbeBase) {
-      cancel(probe_timer_);
+      probe_timer_.cancel();
       handshake_ns_ = now_ns() - started_ns_;
       phase_ = Phase::running;
       run_started_ns_ = now_ns();
@@ -147,7 +160,7 @@ class BenchPing : public beckon::Plugin {
   void start_throughput() {
     if (rate_ > 0) {
       const double period_s = static_cast<double>(burst_) / rate_;
-      every(beckon::seconds(period_s), [this] { write_burst(); });
+      burst_timer_ = every(beckon::to_nanoseconds(period_s), [this] { write_burst(); });
     } else {
       post([this] { pump(); });
     }
@@ -232,7 +245,7 @@ class BenchPing : public beckon::Plugin {
   beckon::Publisher<beckon_msg_Ping> out_;
   Phase phase_ = Phase::idle;
   bool finished_ = false;
-  beckon::TimerId probe_timer_ = 0, watchdog_ = 0;
+  beckon::Timer probe_timer_, watchdog_, burst_timer_;
   std::uint64_t probes_ = 0, next_seq_ = 1, sent_ = 0, write_failures_ = 0, echoes_ = 0,
                 echoes_at_watchdog_ = 0, stalls_ = 0;
   std::int64_t started_ns_ = 0, handshake_ns_ = 0, run_started_ns_ = 0, run_ended_ns_ = 0;

@@ -16,12 +16,19 @@ class BenchPong : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"bench.pong", beckon::Kind::fusion, "1.0.0", "Benchmark echo: sends every Ping back, counts them.",
-            "Apache-2.0",
-            {Param::boolean("echo", true, "send every sample back (false: count only; probes are always answered)"),
-             Param::path("results", "", "write the counts here as JSON (empty: log only)")},
-            {beckon::reads<beckon_msg_Ping>("in", "bench/ping", beckon::Qos::command, "pings"),
-             beckon::writes<beckon_msg_Ping>("out", "bench/pong", beckon::Qos::command, "echoes")}};
+    return {
+        .name = "bench.pong",
+        .kind = beckon::Kind::fusion,
+        .version = "1.0.0",
+        .description = "Benchmark echo: sends every Ping back, counts them.",
+        .license = "Apache-2.0",
+        .params = {Param::boolean(
+                       "echo", true,
+                       "send every sample back (false: count only; probes are always answered)"),
+                   Param::path("results", "", "write the counts here as JSON (empty: log only)")},
+        .topics = {
+            beckon::reads<beckon_msg_Ping>("in", "bench/ping", beckon::Qos::command, "pings"),
+            beckon::writes<beckon_msg_Ping>("out", "bench/pong", beckon::Qos::command, "echoes")}};
   }
 
   void on_configure() override {

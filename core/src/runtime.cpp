@@ -73,6 +73,7 @@ class Instance {
   static const char* api_param(void* ctx, const char* name);
   static const char* api_topic_name(void* ctx, const char* port);
   static const void* api_topic_qos(void* ctx, const char* port);
+  static const void* api_qos_for_topic(void* ctx, const char* topic, int qos_class, int latched);
   static int api_topic_class(void* ctx, const char* port);
   static std::int64_t api_now_ns(void* ctx);
   static void api_log(void* ctx, beckon_log_level level, const char* message);
@@ -91,6 +92,8 @@ class Instance {
   std::map<std::string, std::string> param_text_;
   std::map<std::string, std::string> topic_of_port_;
   std::map<std::string, QosPtr> qos_of_port_;
+  std::map<std::string, QosPtr> qos_of_topic_;  // dynamic writers' (api_qos_for_topic), by topic, class, latched
+  std::mutex qos_of_topic_mutex_;
   void* object_ = nullptr;
   std::atomic<State> state_{State::unconfigured};
   std::string last_error_;
@@ -257,6 +260,7 @@ Instance::Instance(const ResolvedInstance& config, Runtime& runtime) : config_(c
   api_.post = &api_post;
   api_.reject_sample = &api_reject_sample;
   api_.input_finished = &api_input_finished;
+  api_.qos_for_topic = &api_qos_for_topic;
   waitset_ = Entity(dds_create_waitset(runtime_.participant()));
   guard_ = Entity(dds_create_guardcondition(runtime_.participant()));
   dds_waitset_attach(waitset_.get(), guard_.get(), 0);
@@ -575,6 +579,19 @@ const char* Instance::api_topic_name(void* ctx, const char* port) {
   auto* self = static_cast<Instance*>(ctx);
   auto it = self->topic_of_port_.find(port ? port : "");
   return it == self->topic_of_port_.end() ? nullptr : it->second.c_str();
+}
+
+const void* Instance::api_qos_for_topic(void* ctx, const char* topic, int qos_class, int latched) {
+  auto* self = static_cast<Instance*>(ctx);
+  if (!topic || qos_class < BECKON_QOS_COMMAND || qos_class > BECKON_QOS_STATE) return nullptr;
+  const std::string key = std::string(topic) + "\n" + std::to_string(qos_class) + (latched ? "\nlatched" : "");
+  std::lock_guard lock(self->qos_of_topic_mutex_);
+  QosPtr& qos = self->qos_of_topic_[key];
+  if (!qos) {
+    qos = make_qos(static_cast<beckon_qos_class>(qos_class), self->runtime_.qos_override(topic), BECKON_WRITES);
+    if (latched) dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  }
+  return qos.get();
 }
 
 const void* Instance::api_topic_qos(void* ctx, const char* port) {

@@ -11,18 +11,22 @@ class Greeter : public beckon::Plugin {
   using Plugin::Plugin;
 
   static beckon::TypeInfo info() {
-    return {"example.greeter",
-            beckon::Kind::output,
-            "1.0.0",
+    return {
+        .name = "example.greeter",
+        .kind = beckon::Kind::output,
+        .version = "1.0.0",
+        .description =
             "Replies to each intent with a short sentence (\"OK, forward.\") on a String topic.",
-            "Apache-2.0",
-            {beckon::Param::string("prefix", "OK,", "words put before the action"),
-             beckon::Param::real("min_confidence", 0.5, "intents below this get \"Again, please.\"")
-                 .range(0.0, 1.0)},
-            {beckon::reads<beckon_msg_Intent>("intent", "beckon/intent", beckon::Qos::command,
-                                              "what to answer"),
-             beckon::writes<std_msgs_msg_dds__String_>("reply", "rt/beckon/reply", beckon::Qos::command,
-                                                       "the answer, ROS 2 std_msgs/String")}};
+        .license = "Apache-2.0",
+        .params = {beckon::Param::string("prefix", "OK,", "words put before the action"),
+                   beckon::Param::real("min_confidence", 0.5,
+                                       "intents below this get \"Again, please.\"")
+                       .range(0.0, 1.0)},
+        .topics = {beckon::reads<beckon_msg_Intent>("intent", "beckon/intent", beckon::Qos::command,
+                                                    "what to answer"),
+                   beckon::writes<std_msgs_msg_dds__String_>("reply", "rt/beckon/reply",
+                                                             beckon::Qos::command,
+                                                             "the answer, ROS 2 std_msgs/String")}};
   }
 
   void on_configure() override {

@@ -20,7 +20,8 @@ endfunction()
 # C++ plugins on the SDK (libbeckon_testplugin_good.so, libbeckon_testplugin_throwing.so).
 beckon_add_test_plugin(testplugin_good SOURCES good.cpp)
 beckon_add_test_plugin(testplugin_throwing SOURCES throwing.cpp)
-list(APPEND test_plugins testplugin_good testplugin_throwing)
+beckon_add_test_plugin(testplugin_sdk SOURCES sdk_edges.cpp)
+list(APPEND test_plugins testplugin_good testplugin_throwing testplugin_sdk)
 
 # Hand-written C descriptors: name, then compile definitions saying what is wrong with it.
 function(beckon_add_c_test_plugin name)
@@ -33,11 +34,12 @@ function(beckon_add_c_test_plugin name)
 endfunction()
 beckon_add_c_test_plugin(testplugin_abi_major C_TYPE_NAME="test.abi_major" C_ABI_MAJOR=2 C_ABI_MINOR=0)
 beckon_add_c_test_plugin(testplugin_abi_minor C_TYPE_NAME="test.abi_minor" C_ABI_MINOR=9)
+beckon_add_c_test_plugin(testplugin_abi_minor0 C_TYPE_NAME="test.abi_minor0" C_ABI_MINOR=0)
 beckon_add_c_test_plugin(testplugin_bad_magic C_TYPE_NAME="test.bad_magic" C_MAGIC=0x12345678u)
 beckon_add_c_test_plugin(testplugin_no_entry C_TYPE_NAME="test.no_entry" C_NO_ENTRY)
 beckon_add_c_test_plugin(testplugin_duplicate_a C_TYPE_NAME="test.duplicate")
 beckon_add_c_test_plugin(testplugin_duplicate_b C_TYPE_NAME="test.duplicate")
-list(APPEND test_plugins testplugin_abi_major testplugin_abi_minor testplugin_bad_magic
+list(APPEND test_plugins testplugin_abi_major testplugin_abi_minor testplugin_abi_minor0 testplugin_bad_magic
   testplugin_no_entry testplugin_duplicate_a testplugin_duplicate_b)
 
 set(BECKON_TEST_PLUGINS ${test_plugins} PARENT_SCOPE)

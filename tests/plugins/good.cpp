@@ -38,25 +38,30 @@ class Good : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"test.good",
-            beckon::Kind::fusion,
-            "1.2.3",
-            "A test plugin that does everything by the book and counts its callbacks.",
-            "Apache-2.0",
+    return {
+        .name = "test.good",
+        .kind = beckon::Kind::fusion,
+        .version = "1.2.3",
+        .description = "A test plugin that does everything by the book and counts its callbacks.",
+        .license = "Apache-2.0",
+        .params =
             {Param::boolean("enabled", true, "answer commands at all"),
              Param::integer("count", 3, "a bounded integer").range(0, 10),
              Param::real("gain", 0.5, "a bounded real number").range(0.0, 1.0).unit("m/s"),
              Param::string("mode", "fast", "one of two words").one_of({"fast", "slow"}),
-             Param::path("data_file", "data.txt", "a path, resolved against the config's directory"),
-             Param::list("tags", beckon::Json(beckon::Json::array_t{beckon::Json("a")}), "some tags")
+             Param::path("data_file", "data.txt",
+                         "a path, resolved against the config's directory"),
+             Param::list("tags", beckon::Json(beckon::Json::array_t{beckon::Json("a")}),
+                         "some tags")
                  .one_of({"a", "b", "c"}),
              Param::map("options", beckon::Json::object(), "free-form settings"),
              Param::string("label", "", "a required text").required(beckon::Json("hello")),
              Param::integer("tick_ms", 0, "timer period in ms; 0 = no timer").range(0, 60000)},
-            {beckon::reads<beckon_msg_Intent>("command", "test/command", beckon::Qos::command,
-                                              "commands to echo"),
-             beckon::writes<std_msgs_msg_dds__String_>("out", "test/out", beckon::Qos::command,
-                                                       "the action of every command heard")}};
+        .topics = {
+            beckon::reads<beckon_msg_Intent>("command", "test/command", beckon::Qos::command,
+                                             "commands to echo"),
+            beckon::writes<std_msgs_msg_dds__String_>("out", "test/out", beckon::Qos::command,
+                                                      "the action of every command heard")}};
   }
 
   void on_configure() override {
@@ -80,7 +85,7 @@ class Good : public beckon::Plugin {
       out_.publish(*msg);
     });
     if (const int tick = param<int>("tick_ms"); tick > 0)
-      every(beckon::milliseconds(tick), [this] { count("ticks"); });
+      tick_timer_ = every(beckon::milliseconds(tick), [this] { count("ticks"); });
   }
   void on_activate() override { count("activate"); }
   void on_deactivate() override {
@@ -107,6 +112,7 @@ class Good : public beckon::Plugin {
   std::string label_;
   bool enabled_ = true;
   beckon::Publisher<std_msgs_msg_dds__String_> out_;
+  beckon::Timer tick_timer_;
 };
 
 // test.good in the clothes of a backend, whose instances the host deactivates first.
@@ -131,21 +137,26 @@ class Busy : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"test.busy",
-            beckon::Kind::fusion,
-            "1.0.0",
-            "Two timers and a reader that all touch one unsynchronised counter.",
-            "Apache-2.0",
+    return {
+        .name = "test.busy",
+        .kind = beckon::Kind::fusion,
+        .version = "1.0.0",
+        .description = "Two timers and a reader that all touch one unsynchronised counter.",
+        .license = "Apache-2.0",
+        .params =
             {Param::integer("period_us", 500, "period of both timers").range(1, 1000000).unit("us"),
-             Param::integer("work_us", 200, "time each callback holds the counter").range(0, 100000).unit("us")},
-            {beckon::reads<beckon_msg_Intent>("command", "test/busy", beckon::Qos::command, "more work")}};
+             Param::integer("work_us", 200, "time each callback holds the counter")
+                 .range(0, 100000)
+                 .unit("us")},
+        .topics = {beckon::reads<beckon_msg_Intent>("command", "test/busy", beckon::Qos::command,
+                                                    "more work")}};
   }
 
   void on_configure() override {
     work_ = std::chrono::microseconds(param<int>("work_us"));
     const auto period = std::chrono::microseconds(param<int>("period_us"));
-    every(period, [this] { work("timer_a"); });
-    every(period, [this] { work("timer_b"); });
+    timer_a_ = every(period, [this] { work("timer_a"); });
+    timer_b_ = every(period, [this] { work("timer_b"); });
     subscribe<beckon_msg_Intent>("command", [this](const beckon_msg_Intent&) { work("reads"); });
   }
 
@@ -168,6 +179,7 @@ class Busy : public beckon::Plugin {
   }
 
   std::chrono::microseconds work_{200};
+  beckon::Timer timer_a_, timer_b_;
   std::atomic<int> inside_{0};
   long long counter_ = 0;  // deliberately not atomic
 };

@@ -26,16 +26,19 @@ class Throwing : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"test.throwing",
-            beckon::Kind::fusion,
-            "1.0.0",
-            "Throws from its reader callback or timer when told to.",
-            "Apache-2.0",
-            {Param::integer("tick_ms", 10, "timer period").range(1, 10000).unit("ms"),
-             Param::integer("throw_on_tick", 0, "the timer throws on this tick; 0 = never").range(0, 1000000),
-             Param::boolean("recover", true, "what on_error answers")},
-            {beckon::reads<beckon_msg_Intent>("command", "test/throwing", beckon::Qos::command,
-                                              "\"throw\" throws, \"arm_timer\" makes the next tick throw")}};
+    return {
+        .name = "test.throwing",
+        .kind = beckon::Kind::fusion,
+        .version = "1.0.0",
+        .description = "Throws from its reader callback or timer when told to.",
+        .license = "Apache-2.0",
+        .params = {Param::integer("tick_ms", 10, "timer period").range(1, 10000).unit("ms"),
+                   Param::integer("throw_on_tick", 0, "the timer throws on this tick; 0 = never")
+                       .range(0, 1000000),
+                   Param::boolean("recover", true, "what on_error answers")},
+        .topics = {beckon::reads<beckon_msg_Intent>(
+            "command", "test/throwing", beckon::Qos::command,
+            "\"throw\" throws, \"arm_timer\" makes the next tick throw")}};
   }
 
   void on_configure() override {
@@ -50,7 +53,7 @@ class Throwing : public beckon::Plugin {
       if (action == "throw") throw std::runtime_error("reader boom: asked to throw");
       if (action == "arm_timer") armed_ = true;
     });
-    every(beckon::milliseconds(param<int>("tick_ms")), [this] {
+    tick_timer_ = every(beckon::milliseconds(param<int>("tick_ms")), [this] {
       ++ticks_;
       count("ticks");
       if (armed_ || (throw_on_tick_ > 0 && ticks_ == throw_on_tick_))
@@ -69,6 +72,7 @@ class Throwing : public beckon::Plugin {
  private:
   void count(const char* what) { Stats::get().add(name(), what); }
 
+  beckon::Timer tick_timer_;
   bool armed_ = false;
   bool recover_ = true;
   int ticks_ = 0;
@@ -95,7 +99,13 @@ class CtorThrows : public beckon::Plugin {
     throw std::runtime_error("ctor boom: no such device");
   }
   static beckon::TypeInfo info() {
-    return {"test.ctor_throws", beckon::Kind::sensor, "1.0.0", "Its constructor throws.", "Apache-2.0", {}, {}};
+    return {.name = "test.ctor_throws",
+            .kind = beckon::Kind::sensor,
+            .version = "1.0.0",
+            .description = "Its constructor throws.",
+            .license = "Apache-2.0",
+            .params = {},
+            .topics = {}};
   }
 };
 
@@ -104,7 +114,13 @@ class ConfigureThrows : public beckon::Plugin {
   explicit ConfigureThrows(const beckon_host_api& host) : Plugin(host) { Stats::get().reset(name()); }
   ~ConfigureThrows() override { Stats::get().add(name(), "destroyed"); }
   static beckon::TypeInfo info() {
-    return {"test.configure_throws", beckon::Kind::sensor, "1.0.0", "Its on_configure throws.", "Apache-2.0", {}, {}};
+    return {.name = "test.configure_throws",
+            .kind = beckon::Kind::sensor,
+            .version = "1.0.0",
+            .description = "Its on_configure throws.",
+            .license = "Apache-2.0",
+            .params = {},
+            .topics = {}};
   }
   void on_configure() override { throw std::runtime_error("configure boom: bad calibration"); }
   bool on_error() override {
@@ -117,7 +133,13 @@ class Refuses : public beckon::Plugin {
  public:
   explicit Refuses(const beckon_host_api& host) : Plugin(host) { Stats::get().reset(name()); }
   static beckon::TypeInfo info() {
-    return {"test.refuses", beckon::Kind::sensor, "1.0.0", "Its on_activate refuses.", "Apache-2.0", {}, {}};
+    return {.name = "test.refuses",
+            .kind = beckon::Kind::sensor,
+            .version = "1.0.0",
+            .description = "Its on_activate refuses.",
+            .license = "Apache-2.0",
+            .params = {},
+            .topics = {}};
   }
   void on_activate() override {
     Stats::get().add(name(), "activate");

@@ -40,6 +40,8 @@ beckon_unit_test(unit_loader 151 test_loader.cpp)
 beckon_unit_test(unit_lifecycle 152 test_lifecycle.cpp)
 beckon_unit_test(unit_runtime 153 test_runtime.cpp)
 beckon_unit_test(unit_json 154 test_json.cpp)
+# The SDK's guarantees (timers, port types, non-finite samples, dynamic writers) on test plugins.
+beckon_unit_test(unit_sdk 149 test_sdk.cpp)
 beckon_unit_test(unit_concurrency 155 test_concurrency.cpp)
 beckon_unit_test(unit_audio 156 test_audio.cpp)
 target_link_libraries(unit_audio PRIVATE beckon_audio beckon_dep::sndfile)

@@ -38,7 +38,7 @@ TEST(Loader, GoodPluginDescriptor) {
   EXPECT_EQ(d.abi_major, BECKON_ABI_MAJOR);
   EXPECT_EQ(d.abi_minor, BECKON_ABI_MINOR);
   EXPECT_GE(d.size, sizeof(beckon_library_desc));
-  EXPECT_STREQ(d.sdk_version, "1.0.0");  // beckon::kSdkVersion
+  EXPECT_STREQ(d.sdk_version, "2.0.0");  // beckon::kSdkVersion (plugin.hpp)
   ASSERT_EQ(d.n_types, 3u);  // test.good, test.backend and test.busy
   const beckon_type_desc& t = d.types[0];
   EXPECT_STREQ(t.name, "test.good");
@@ -109,12 +109,15 @@ TEST(Loader, RegistryFindsTypesAndSuggests) {
   EXPECT_TRUE(registry.nearest("completely.different.and.long").empty());
 }
 
+// This host's ABI version as the loader's messages write it ("1.1").
+const std::string kHostAbi = std::to_string(BECKON_ABI_MAJOR) + "." + std::to_string(BECKON_ABI_MINOR);
+
 TEST(Loader, AbiMajorDiffers) {
   const std::string e = load_error(plugin_file("abi_major"));
   EXPECT_TRUE(contains(e, plugin_file("abi_major").string())) << e;
   EXPECT_TRUE(contains(e, "major")) << e;
   EXPECT_TRUE(contains(e, "2.0")) << e;
-  EXPECT_TRUE(contains(e, "1.0")) << e;
+  EXPECT_TRUE(contains(e, "host ABI " + kHostAbi)) << e;
 }
 
 TEST(Loader, AbiMinorNewer) {
@@ -122,7 +125,16 @@ TEST(Loader, AbiMinorNewer) {
   EXPECT_TRUE(contains(e, plugin_file("abi_minor").string())) << e;
   EXPECT_TRUE(contains(e, "minor")) << e;
   EXPECT_TRUE(contains(e, "1.9")) << e;
-  EXPECT_TRUE(contains(e, "1.0")) << e;
+  EXPECT_TRUE(contains(e, "host ABI " + kHostAbi)) << e;
+}
+
+// A plugin built against an older minor version of the ABI still loads (minor 0: before
+// beckon_host_api.qos_for_topic).
+TEST(Loader, AnOlderAbiMinorLoads) {
+  const auto lib = host::Library::open(plugin_file("abi_minor0"));
+  EXPECT_EQ(lib->descriptor().abi_minor, 0u);
+  ASSERT_EQ(lib->descriptor().n_types, 1u);
+  EXPECT_STREQ(lib->descriptor().types[0].name, "test.abi_minor0");
 }
 
 TEST(Loader, BadMagic) {

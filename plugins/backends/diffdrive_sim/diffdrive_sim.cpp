@@ -53,42 +53,61 @@ class DiffDriveSim : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"backend.diffdrive_sim",
-            beckon::Kind::backend,
-            "1.0.0",
-            "Simulated differential-drive robot: drives from cmd_vel (with a watchdog) or from intents "
-            "(forward/backward a distance, left/right an angle, stop, slower, faster), within velocity "
+    return {
+        .name = "backend.diffdrive_sim",
+        .kind = beckon::Kind::backend,
+        .version = "1.0.0",
+        .description =
+            "Simulated differential-drive robot: drives from cmd_vel (with a watchdog) or from "
+            "intents "
+            "(forward/backward a distance, left/right an angle, stop, slower, faster), within "
+            "velocity "
             "and acceleration limits, and publishes its odometry.",
-            "Apache-2.0",
+        .license = "Apache-2.0",
+        .params =
             {Param::real("max_linear", 0.5, "linear speed limit").range(0, 10).unit("m/s"),
              Param::real("max_angular", 2.0, "angular speed limit").range(0, 20).unit("rad/s"),
-             Param::real("max_linear_accel", 1.0, "linear acceleration limit").range(0.01, 100).unit("m/s^2"),
-             Param::real("max_angular_accel", 3.0, "angular acceleration limit").range(0.01, 100).unit("rad/s^2"),
+             Param::real("max_linear_accel", 1.0, "linear acceleration limit")
+                 .range(0.01, 100)
+                 .unit("m/s^2"),
+             Param::real("max_angular_accel", 3.0, "angular acceleration limit")
+                 .range(0.01, 100)
+                 .unit("rad/s^2"),
              Param::real("rate", 50, "integration and odometry rate").range(1, 1000).unit("Hz"),
-             Param::real("watchdog", 0.5, "stop this long after the last cmd_vel Twist").range(0.01, 60).unit("s"),
+             Param::real("watchdog", 0.5, "stop this long after the last cmd_vel Twist")
+                 .range(0.01, 60)
+                 .unit("s"),
              Param::real("speed", 0.2, "linear speed of intent motions (slower/faster scale it)")
                  .range(0, 10)
                  .unit("m/s"),
-             Param::real("turn_speed", 0.8, "angular speed of intent turns (slower/faster scale it)")
+             Param::real("turn_speed", 0.8,
+                         "angular speed of intent turns (slower/faster scale it)")
                  .range(0, 20)
                  .unit("rad/s"),
-             Param::real("default_distance", 0.5, "forward/backward distance when the intent gives none")
+             Param::real("default_distance", 0.5,
+                         "forward/backward distance when the intent gives none")
                  .range(0, 100)
                  .unit("m"),
-             Param::real("default_angle", 90, "left/right angle when the intent gives none").range(0, 3600).unit("deg"),
-             Param::real("print_period", 1.0, "log the pose this often while moving; 0 = only on events")
+             Param::real("default_angle", 90, "left/right angle when the intent gives none")
+                 .range(0, 3600)
+                 .unit("deg"),
+             Param::real("print_period", 1.0,
+                         "log the pose this often while moving; 0 = only on events")
                  .range(0, 3600)
                  .unit("s"),
              Param::string("frame_id", "odom", "odometry frame (header.frame_id)"),
              Param::string("child_frame_id", "base_link", "robot frame (child_frame_id)")},
-            {beckon::reads<geometry_msgs_msg_dds__Twist_>("cmd_vel", "rt/cmd_vel", beckon::Qos::command,
-                                                          "streamed velocity: linear.x m/s, angular.z rad/s"),
-             beckon::reads<beckon_msg_Intent>("intent", "beckon/intent", beckon::Qos::command,
-                                              "forward, backward, left, right, stop, slower, faster"),
-             beckon::writes<nav_msgs_msg_dds__Odometry_>("odom", "rt/odom", beckon::Qos::sensor,
-                                                         "pose (yaw quaternion) and twist, at rate"),
-             beckon::writes<beckon_msg_Odometry>("pose", "beckon/odom", beckon::Qos::sensor,
-                                                 "planar pose and velocity, at rate")}};
+        .topics = {
+            beckon::reads<geometry_msgs_msg_dds__Twist_>(
+                "cmd_vel", "rt/cmd_vel", beckon::Qos::command,
+                "streamed velocity: linear.x m/s, angular.z rad/s"),
+            beckon::reads<beckon_msg_Intent>(
+                "intent", "beckon/intent", beckon::Qos::command,
+                "forward, backward, left, right, stop, slower, faster"),
+            beckon::writes<nav_msgs_msg_dds__Odometry_>("odom", "rt/odom", beckon::Qos::sensor,
+                                                        "pose (yaw quaternion) and twist, at rate"),
+            beckon::writes<beckon_msg_Odometry>("pose", "beckon/odom", beckon::Qos::sensor,
+                                                "planar pose and velocity, at rate")}};
   }
 
   void on_configure() override {
@@ -97,12 +116,12 @@ class DiffDriveSim : public beckon::Plugin {
     linear_accel_ = param<double>("max_linear_accel");
     angular_accel_ = param<double>("max_angular_accel");
     period_s_ = 1.0 / param<double>("rate");
-    watchdog_ns_ = beckon::seconds(param<double>("watchdog")).count();
+    watchdog_ns_ = beckon::to_nanoseconds(param<double>("watchdog")).count();
     speed_ = limited("speed", param<double>("speed"), max_linear_, "max_linear");
     turn_speed_ = limited("turn_speed", param<double>("turn_speed"), max_angular_, "max_angular");
     default_distance_ = param<double>("default_distance");
     default_angle_ = radians(param<double>("default_angle"));
-    print_period_ns_ = beckon::seconds(param<double>("print_period")).count();
+    print_period_ns_ = beckon::to_nanoseconds(param<double>("print_period")).count();
     frame_id_ = param<std::string>("frame_id");
     child_frame_id_ = param<std::string>("child_frame_id");
 
@@ -117,7 +136,7 @@ class DiffDriveSim : public beckon::Plugin {
     pose_out_ = publisher<beckon_msg_Odometry>("pose");
     subscribe<geometry_msgs_msg_dds__Twist_>("cmd_vel", [this](const geometry_msgs_msg_dds__Twist_& t) { on_twist(t); });
     subscribe<beckon_msg_Intent>("intent", [this](const beckon_msg_Intent& i) { on_intent(i); });
-    every(beckon::seconds(period_s_), [this] { step(); });
+    step_timer_ = every(beckon::to_nanoseconds(period_s_), [this] { step(); });
   }
 
   void on_activate() override {
@@ -347,6 +366,7 @@ class DiffDriveSim : public beckon::Plugin {
 
   beckon::Publisher<nav_msgs_msg_dds__Odometry_> odom_;
   beckon::Publisher<beckon_msg_Odometry> pose_out_;
+  beckon::Timer step_timer_;  // the integration step, while configured
 };
 
 BECKON_PLUGIN(DiffDriveSim)

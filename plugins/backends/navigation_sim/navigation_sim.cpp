@@ -44,78 +44,84 @@ class NavigationSim : public beckon::Plugin {
     using beckon::Param;
     using beckon::Qos;
     return {
-        "backend.navigation_sim",
-        beckon::Kind::backend,
-        "1.0.0",
-        "Simulated robot with a navigation stack on a map_server occupancy map: nav2 goals "
-        "(PoseStamped on "
-        "rt/goal_pose) are planned with A* a radius from the walls and driven within velocity and "
-        "acceleration "
-        "limits; Twist on rt/cmd_vel drives it directly (with a watchdog); publishes "
-        "nav_msgs/Odometry in the "
-        "map frame and its bumper.",
-        "Apache-2.0",
-        {Param::path("map", "",
-                     "map_server YAML of the occupancy map; empty = an open 20 m x 20 m floor "
-                     "around the start"),
-         Param::list("start", beckon::json::parse("[0, 0, 0]"),
-                     "start pose [x m, y m, yaw deg] in the map frame"),
-         Param::real("radius", 0.35,
-                     "robot radius kept from walls by paths, and its bumper's reach")
-             .range(0.01, 2)
-             .unit("m"),
-         Param::real(
-             "path_margin", 0.15,
-             "paths keep radius + this from walls (an inflation layer: the robot cuts corners)")
-             .range(0, 2)
-             .unit("m"),
-         Param::real("speed", 0.6, "cruise speed along a path").range(0.01, 5).unit("m/s"),
-         Param::real("turn_speed", 1.2, "cruise turn rate along a path")
-             .range(0.01, 10)
-             .unit("rad/s"),
-         Param::real("max_linear", 1.4, "linear speed limit (Scitos G5: 1.4 m/s)")
-             .range(0.01, 5)
-             .unit("m/s"),
-         Param::real("max_angular", 3.49, "angular speed limit (Scitos G5: 200 deg/s)")
-             .range(0.01, 10)
-             .unit("rad/s"),
-         Param::real("linear_accel", 1.0, "linear acceleration limit")
-             .range(0.01, 20)
-             .unit("m/s^2"),
-         Param::real("angular_accel", 3.0, "angular acceleration limit")
-             .range(0.01, 50)
-             .unit("rad/s^2"),
-         Param::real("rate", 20, "integration and odometry rate").range(1, 1000).unit("Hz"),
-         Param::real("watchdog", 0.5, "stop this long after the last cmd_vel")
-             .range(0.01, 60)
-             .unit("s"),
-         Param::real("goal_tolerance", 0.05, "a path ends this close to its goal")
-             .range(0.005, 1)
-             .unit("m"),
-         Param::real("yaw_tolerance", 0.05, "and turned to the goal's heading this closely")
-             .range(0.005, 1)
-             .unit("rad"),
-         Param::real("reached_xy", 0.25,
-                     "a new goal this close to the robot is already reached (nav2's goal checker)")
-             .range(0, 2)
-             .unit("m"),
-         Param::real("reached_yaw", 0.25, "and this close in heading").range(0, 3.2).unit("rad"),
-         Param::real("bumper_release", 0.5,
-                     "the bumper reads released this long after the last contact")
-             .range(0.01, 10)
-             .unit("s"),
-         Param::string("frame_id", "map", "odometry frame, and the frame goals must be in"),
-         Param::string("child_frame_id", "base_link", "robot frame (child_frame_id)")},
-        {beckon::reads<geometry_msgs_msg_dds__PoseStamped_>(
-             "goal_pose", "rt/goal_pose", Qos::command,
-             "nav2 goal; one where the robot stands cancels the path"),
-         beckon::reads<geometry_msgs_msg_dds__Twist_>(
-             "cmd_vel", "rt/cmd_vel", Qos::command,
-             "direct velocity; a non-zero one cancels the path"),
-         beckon::writes<nav_msgs_msg_dds__Odometry_>("odom", "rt/odom", Qos::sensor,
-                                                     "pose in the map frame and twist"),
-         beckon::writes<std_msgs_msg_dds__Bool_>("bumper", "rt/bumper", Qos::sensor,
-                                                 "true while touching a wall")}};
+        .name = "backend.navigation_sim",
+        .kind = beckon::Kind::backend,
+        .version = "1.0.0",
+        .description =
+            "Simulated robot with a navigation stack on a map_server occupancy map: nav2 goals "
+            "(PoseStamped on "
+            "rt/goal_pose) are planned with A* a radius from the walls and driven within velocity "
+            "and "
+            "acceleration "
+            "limits; Twist on rt/cmd_vel drives it directly (with a watchdog); publishes "
+            "nav_msgs/Odometry in the "
+            "map frame and its bumper.",
+        .license = "Apache-2.0",
+        .params =
+            {Param::path("map", "",
+                         "map_server YAML of the occupancy map; empty = an open 20 m x 20 m floor "
+                         "around the start"),
+             Param::list("start", beckon::json::parse("[0, 0, 0]"),
+                         "start pose [x m, y m, yaw deg] in the map frame"),
+             Param::real("radius", 0.35,
+                         "robot radius kept from walls by paths, and its bumper's reach")
+                 .range(0.01, 2)
+                 .unit("m"),
+             Param::real(
+                 "path_margin", 0.15,
+                 "paths keep radius + this from walls (an inflation layer: the robot cuts corners)")
+                 .range(0, 2)
+                 .unit("m"),
+             Param::real("speed", 0.6, "cruise speed along a path").range(0.01, 5).unit("m/s"),
+             Param::real("turn_speed", 1.2, "cruise turn rate along a path")
+                 .range(0.01, 10)
+                 .unit("rad/s"),
+             Param::real("max_linear", 1.4, "linear speed limit (Scitos G5: 1.4 m/s)")
+                 .range(0.01, 5)
+                 .unit("m/s"),
+             Param::real("max_angular", 3.49, "angular speed limit (Scitos G5: 200 deg/s)")
+                 .range(0.01, 10)
+                 .unit("rad/s"),
+             Param::real("linear_accel", 1.0, "linear acceleration limit")
+                 .range(0.01, 20)
+                 .unit("m/s^2"),
+             Param::real("angular_accel", 3.0, "angular acceleration limit")
+                 .range(0.01, 50)
+                 .unit("rad/s^2"),
+             Param::real("rate", 20, "integration and odometry rate").range(1, 1000).unit("Hz"),
+             Param::real("watchdog", 0.5, "stop this long after the last cmd_vel")
+                 .range(0.01, 60)
+                 .unit("s"),
+             Param::real("goal_tolerance", 0.05, "a path ends this close to its goal")
+                 .range(0.005, 1)
+                 .unit("m"),
+             Param::real("yaw_tolerance", 0.05, "and turned to the goal's heading this closely")
+                 .range(0.005, 1)
+                 .unit("rad"),
+             Param::real(
+                 "reached_xy", 0.25,
+                 "a new goal this close to the robot is already reached (nav2's goal checker)")
+                 .range(0, 2)
+                 .unit("m"),
+             Param::real("reached_yaw", 0.25, "and this close in heading")
+                 .range(0, 3.2)
+                 .unit("rad"),
+             Param::real("bumper_release", 0.5,
+                         "the bumper reads released this long after the last contact")
+                 .range(0.01, 10)
+                 .unit("s"),
+             Param::string("frame_id", "map", "odometry frame, and the frame goals must be in"),
+             Param::string("child_frame_id", "base_link", "robot frame (child_frame_id)")},
+        .topics = {beckon::reads<geometry_msgs_msg_dds__PoseStamped_>(
+                       "goal_pose", "rt/goal_pose", Qos::command,
+                       "nav2 goal; one where the robot stands cancels the path"),
+                   beckon::reads<geometry_msgs_msg_dds__Twist_>(
+                       "cmd_vel", "rt/cmd_vel", Qos::command,
+                       "direct velocity; a non-zero one cancels the path"),
+                   beckon::writes<nav_msgs_msg_dds__Odometry_>("odom", "rt/odom", Qos::sensor,
+                                                               "pose in the map frame and twist"),
+                   beckon::writes<std_msgs_msg_dds__Bool_>("bumper", "rt/bumper", Qos::sensor,
+                                                           "true while touching a wall")}};
   }
 
   void on_configure() override {
@@ -149,12 +155,12 @@ class NavigationSim : public beckon::Plugin {
     linear_accel_ = param<double>("linear_accel");
     angular_accel_ = param<double>("angular_accel");
     period_s_ = 1.0 / param<double>("rate");
-    watchdog_ns_ = beckon::seconds(param<double>("watchdog")).count();
+    watchdog_ns_ = beckon::to_nanoseconds(param<double>("watchdog")).count();
     goal_tolerance_ = param<double>("goal_tolerance");
     yaw_tolerance_ = param<double>("yaw_tolerance");
     reached_xy_ = param<double>("reached_xy");
     reached_yaw_ = param<double>("reached_yaw");
-    bumper_release_ns_ = beckon::seconds(param<double>("bumper_release")).count();
+    bumper_release_ns_ = beckon::to_nanoseconds(param<double>("bumper_release")).count();
     frame_id_ = param<std::string>("frame_id");
     child_frame_id_ = param<std::string>("child_frame_id");
     linear_ = angular_ = 0;
@@ -169,7 +175,7 @@ class NavigationSim : public beckon::Plugin {
         "goal_pose", [this](const geometry_msgs_msg_dds__PoseStamped_& g) { on_goal(g); });
     subscribe<geometry_msgs_msg_dds__Twist_>(
         "cmd_vel", [this](const geometry_msgs_msg_dds__Twist_& t) { on_twist(t); });
-    every(beckon::seconds(period_s_), [this] { step(); });
+    step_timer_ = every(beckon::to_nanoseconds(period_s_), [this] { step(); });
     log_info("map ", grid_->width(), "x", grid_->height(), " cells of ",
              fixed(grid_->resolution(), 3), " m; at x=", fixed(pose_.x, 2),
              " y=", fixed(pose_.y, 2));
@@ -385,6 +391,7 @@ class NavigationSim : public beckon::Plugin {
 
   beckon::Publisher<nav_msgs_msg_dds__Odometry_> odom_out_;
   beckon::Publisher<std_msgs_msg_dds__Bool_> bumper_out_;
+  beckon::Timer step_timer_;  // the simulation step, while configured
 };
 
 BECKON_PLUGIN(NavigationSim)

@@ -52,66 +52,75 @@ class Scitos : public beckon::Plugin {
     using beckon::Param;
     using beckon::Qos;
     return {
-        "backend.scitos",
-        beckon::Kind::backend,
-        "1.0.0",
-        "Drives a MetraLabs Scitos G5 over ROS 2's DDS types: velocity as Twist on rt/cmd_vel "
-        "within "
-        "1.4 m/s and 200 deg/s, navigation goals as nav2 PoseStamped on rt/goal_pose (frame map), "
-        "RoboHead "
-        "joints on rt/head/commanded_state; a spoken stop or the bumper latches a motor stop "
-        "(published "
-        "transient-local) that drops all motion and cancels navigation until a reset with the "
-        "bumper clear.",
-        "Apache-2.0",
-        {Param::real("max_linear", 1.4, "linear speed limit (the Scitos G5's 1.4 m/s at most)")
-             .range(0.01, 1.4)
-             .unit("m/s"),
-         Param::real("max_angular", 3.49, "angular speed limit (the Scitos G5's 200 deg/s at most)")
-             .range(0.01, 3.49)
-             .unit("rad/s"),
-         Param::real("rate", 20, "velocity republish rate while driving").range(1, 100).unit("Hz"),
-         Param::integer("stop_repeats", 3,
-                        "zero velocity is written this many times (ticks) on a stop")
-             .range(1, 20),
-         Param::string("frame_id", "map", "frame of navigation goals (nav2: map)"),
-         Param::real("pose_timeout", 1.0,
-                     "odometry older than this is unknown: goals are refused without it")
-             .range(0.05, 60)
-             .unit("s"),
-         Param::boolean("speak", true,
-                        "say why a reset was refused and that the bumper stopped the robot")},
-        {beckon::reads<beckon_msg_VelocityCommand>(
-             "velocity", "beckon/velocity", Qos::command,
-             "drive at linear/angular for duration s (0: until the next command)"),
-         beckon::reads<geometry_msgs_msg_dds__PoseStamped_>("goal", "beckon/goal", Qos::command,
-                                                            "navigation goal, frame map"),
-         beckon::reads<beckon_msg_Intent>(
-             "command", "beckon/command", Qos::command,
-             "action stop (engages the latched stop) or reset (releases it)"),
-         beckon::reads<sensor_msgs_msg_dds__JointState_>(
-             "head_command", "beckon/head", Qos::command,
-             "RoboHead joints by name, degrees / percent"),
-         beckon::reads<std_msgs_msg_dds__Bool_>(
-             "bumper", "rt/bumper", Qos::sensor,
-             "the robot's bumper (std_msgs/Bool): true while pressed"),
-         beckon::reads<nav_msgs_msg_dds__Odometry_>(
-             "odom", "rt/odom", Qos::sensor, "pose, to cancel a goal where the robot stands"),
-         beckon::writes<geometry_msgs_msg_dds__Twist_>("cmd_vel", "rt/cmd_vel", Qos::command,
-                                                       "ROS 2 geometry_msgs/Twist"),
-         beckon::writes<geometry_msgs_msg_dds__PoseStamped_>(
-             "goal_pose", "rt/goal_pose", Qos::command,
-             "nav2 goal (geometry_msgs/PoseStamped, frame map)"),
-         beckon::writes<std_msgs_msg_dds__Bool_>(
-             "stopped", "rt/motor_stop", Qos::state,
-             "the latched motor stop: true while on (transient-local)"),
-         beckon::writes<sensor_msgs_msg_dds__JointState_>(
-             "head", "rt/head/commanded_state", Qos::command,
-             "RoboHead joints (scitos_drivers' ScitosHead)"),
-         beckon::writes<sensor_msgs_msg_dds__JointState_>(
-             "lights", "rt/head/lights", Qos::command, "HeadLight and Leds: 0 off, 1 on, 2 blink"),
-         beckon::writes<std_msgs_msg_dds__String_>("say", "rt/beckon/say", Qos::command,
-                                                   "what the robot says about its stop")}};
+        .name = "backend.scitos",
+        .kind = beckon::Kind::backend,
+        .version = "1.0.0",
+        .description =
+            "Drives a MetraLabs Scitos G5 over ROS 2's DDS types: velocity as Twist on rt/cmd_vel "
+            "within "
+            "1.4 m/s and 200 deg/s, navigation goals as nav2 PoseStamped on rt/goal_pose (frame "
+            "map), "
+            "RoboHead "
+            "joints on rt/head/commanded_state; a spoken stop or the bumper latches a motor stop "
+            "(published "
+            "transient-local) that drops all motion and cancels navigation until a reset with the "
+            "bumper clear.",
+        .license = "Apache-2.0",
+        .params = {Param::real("max_linear", 1.4,
+                               "linear speed limit (the Scitos G5's 1.4 m/s at most)")
+                       .range(0.01, 1.4)
+                       .unit("m/s"),
+                   Param::real("max_angular", 3.49,
+                               "angular speed limit (the Scitos G5's 200 deg/s at most)")
+                       .range(0.01, 3.49)
+                       .unit("rad/s"),
+                   Param::real("rate", 20, "velocity republish rate while driving")
+                       .range(1, 100)
+                       .unit("Hz"),
+                   Param::integer("stop_repeats", 3,
+                                  "zero velocity is written this many times (ticks) on a stop")
+                       .range(1, 20),
+                   Param::string("frame_id", "map", "frame of navigation goals (nav2: map)"),
+                   Param::real("pose_timeout", 1.0,
+                               "odometry older than this is unknown: goals are refused without it")
+                       .range(0.05, 60)
+                       .unit("s"),
+                   Param::boolean(
+                       "speak", true,
+                       "say why a reset was refused and that the bumper stopped the robot")},
+        .topics = {
+            beckon::reads<beckon_msg_VelocityCommand>(
+                "velocity", "beckon/velocity", Qos::command,
+                "drive at linear/angular for duration s (0: until the next command)"),
+            beckon::reads<geometry_msgs_msg_dds__PoseStamped_>("goal", "beckon/goal", Qos::command,
+                                                               "navigation goal, frame map"),
+            beckon::reads<beckon_msg_Intent>(
+                "command", "beckon/command", Qos::command,
+                "action stop (engages the latched stop) or reset (releases it)"),
+            beckon::reads<sensor_msgs_msg_dds__JointState_>(
+                "head_command", "beckon/head", Qos::command,
+                "RoboHead joints by name, degrees / percent"),
+            beckon::reads<std_msgs_msg_dds__Bool_>(
+                "bumper", "rt/bumper", Qos::sensor,
+                "the robot's bumper (std_msgs/Bool): true while pressed"),
+            beckon::reads<nav_msgs_msg_dds__Odometry_>(
+                "odom", "rt/odom", Qos::sensor, "pose, to cancel a goal where the robot stands"),
+            beckon::writes<geometry_msgs_msg_dds__Twist_>("cmd_vel", "rt/cmd_vel", Qos::command,
+                                                          "ROS 2 geometry_msgs/Twist"),
+            beckon::writes<geometry_msgs_msg_dds__PoseStamped_>(
+                "goal_pose", "rt/goal_pose", Qos::command,
+                "nav2 goal (geometry_msgs/PoseStamped, frame map)"),
+            beckon::writes<std_msgs_msg_dds__Bool_>(
+                "stopped", "rt/motor_stop", Qos::state,
+                "the latched motor stop: true while on (transient-local)"),
+            beckon::writes<sensor_msgs_msg_dds__JointState_>(
+                "head", "rt/head/commanded_state", Qos::command,
+                "RoboHead joints (scitos_drivers' ScitosHead)"),
+            beckon::writes<sensor_msgs_msg_dds__JointState_>(
+                "lights", "rt/head/lights", Qos::command,
+                "HeadLight and Leds: 0 off, 1 on, 2 blink"),
+            beckon::writes<std_msgs_msg_dds__String_>("say", "rt/beckon/say", Qos::command,
+                                                      "what the robot says about its stop")}};
   }
 
   void on_configure() override {
@@ -123,7 +132,7 @@ class Scitos : public beckon::Plugin {
     period_s_ = 1.0 / param<double>("rate");
     stop_repeats_ = param<int>("stop_repeats");
     frame_id_ = param<std::string>("frame_id");
-    pose_timeout_ns_ = beckon::seconds(param<double>("pose_timeout")).count();
+    pose_timeout_ns_ = beckon::to_nanoseconds(param<double>("pose_timeout")).count();
     speak_ = param<bool>("speak");
     driving_.reset();
     goal_.reset();
@@ -151,7 +160,7 @@ class Scitos : public beckon::Plugin {
     watch_liveliness("velocity", [this](const beckon::Liveliness& l) {
       if (driving_ && (l.lapsed() || l.left())) halt_driving("the velocity source is gone");
     });
-    every(beckon::seconds(period_s_), [this] { tick(); });
+    tick_timer_ = every(beckon::to_nanoseconds(period_s_), [this] { tick(); });
     publish_state();
   }
 
@@ -211,7 +220,7 @@ class Scitos : public beckon::Plugin {
       halt_driving("zero velocity");
       return;
     }
-    driving_ = Drive{limited, v.duration > 0 ? now_ns() + beckon::seconds(v.duration).count() : 0};
+    driving_ = Drive{limited, v.duration > 0 ? now_ns() + beckon::to_nanoseconds(v.duration).count() : 0};
     write_twist(limited);
   }
 
@@ -407,6 +416,7 @@ class Scitos : public beckon::Plugin {
   beckon::Publisher<sensor_msgs_msg_dds__JointState_> head_out_;
   beckon::Publisher<sensor_msgs_msg_dds__JointState_> lights_out_;
   beckon::Publisher<std_msgs_msg_dds__String_> say_out_;
+  beckon::Timer tick_timer_;  // the control tick, while configured
 };
 
 BECKON_PLUGIN(Scitos)

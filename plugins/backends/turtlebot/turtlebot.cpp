@@ -104,59 +104,99 @@ class TurtleBot : public beckon::Plugin {
     std::vector<std::string> models;
     for (const Model& m : kModels) models.emplace_back(m.name);
     return {
-        "backend.turtlebot",
-        beckon::Kind::backend,
-        "1.0.0",
-        "Drives a ROS 2 TurtleBot 3/4 or Kobuki over ROS 2's DDS types (no ROS needed): intents "
-        "(forward, backward, left, right, turn, go, approach, stop, slower, faster) become Twist or "
-        "TwistStamped velocity on rt/cmd_vel within the model's limits and acceleration ramps, closed "
-        "on rt/odom; zero velocity on stop, deactivate, shutdown, stale odometry and a dead command source.",
-        "Apache-2.0",
-        {Param::string("model", "burger", "robot model: its speed limits").one_of(models),
-         Param::real("max_linear", 0, "linear speed limit; 0 = the model's").range(0, 5).unit("m/s"),
-         Param::real("max_angular", 0, "angular speed limit; 0 = the model's").range(0, 10).unit("rad/s"),
-         Param::real("speed", 0.15, "cruise linear speed (slower/faster scale it), capped at the limit")
-             .range(0, 5)
-             .unit("m/s"),
-         Param::real("turn_speed", 0.8, "cruise angular speed (slower/faster scale it), capped at the limit")
-             .range(0, 10)
-             .unit("rad/s"),
-         Param::real("linear_accel", 0.5, "linear acceleration and braking ramp").range(0.01, 10).unit("m/s^2"),
-         Param::real("angular_accel", 2.0, "angular acceleration and braking ramp").range(0.01, 30).unit("rad/s^2"),
-         Param::real("rate", 20, "velocity republish and control rate while moving").range(1, 100).unit("Hz"),
-         Param::boolean("stamped", false,
-                        "write TwistStamped on port cmd_vel_stamped instead of Twist on cmd_vel "
-                        "(TurtleBot3's enable_stamped_cmd_vel; Jazzy)"),
-         Param::string("frame_id", "base_link", "header.frame_id of TwistStamped"),
-         Param::real("default_angle", 90, "left/right angle when the intent gives none").range(0, 360).unit("deg"),
-         Param::real("approach_distance", 1.0, "approach distance when the intent gives none").range(0, 10).unit("m"),
-         Param::real("max_distance", 10, "distances above this are refused").range(0, 1000).unit("m"),
-         Param::real("max_angle", 360, "angles above this (either sign) are refused").range(0, 3600).unit("deg"),
-         Param::real("distance_tolerance", 0.01, "a drive is done this close to its goal").range(0.001, 0.5).unit("m"),
-         Param::real("angle_tolerance", 1.0, "a turn is done this close to its goal").range(0.1, 30).unit("deg"),
-         Param::real("odom_timeout", 0.5, "stop a closed-loop motion when odometry is older than this")
-             .range(0.05, 10)
-             .unit("s"),
-         Param::real("command_timeout", 0, "stop any motion this long after the last command; 0 = never")
-             .range(0, 3600)
-             .unit("s"),
-         Param::boolean("halt_on_source_exit", true,
-                        "also stop when a command writer leaves in an orderly way (not only when its "
-                        "liveliness lease lapses)"),
-         Param::integer("stop_repeats", 3, "zero velocity is written this many times (ticks) on a stop")
-             .range(1, 20),
-         Param::real("print_period", 1.0, "log the pose this often while moving; 0 = only on events")
-             .range(0, 3600)
-             .unit("s")},
-        {beckon::reads<beckon_msg_Intent>("command", "beckon/command", beckon::Qos::command,
-                                          "intents from the fusion policy"),
-         beckon::reads<nav_msgs_msg_dds__Odometry_>("odom", "rt/odom", beckon::Qos::sensor,
-                                                    "ROS 2 nav_msgs/Odometry (best effort: matches any writer)"),
-         beckon::writes<geometry_msgs_msg_dds__Twist_>("cmd_vel", "rt/cmd_vel", beckon::Qos::command,
-                                                       "ROS 2 geometry_msgs/Twist (stamped: false)"),
-         beckon::writes<geometry_msgs_msg_dds__TwistStamped_>(
-             "cmd_vel_stamped", "rt/cmd_vel_stamped", beckon::Qos::command,
-             "ROS 2 geometry_msgs/TwistStamped (stamped: true); remap to rt/cmd_vel for Jazzy robots")}};
+        .name = "backend.turtlebot",
+        .kind = beckon::Kind::backend,
+        .version = "1.0.0",
+        .description =
+            "Drives a ROS 2 TurtleBot 3/4 or Kobuki over ROS 2's DDS types (no ROS needed): "
+            "intents "
+            "(forward, backward, left, right, turn, go, approach, stop, slower, faster) become "
+            "Twist or "
+            "TwistStamped velocity on rt/cmd_vel within the model's limits and acceleration ramps, "
+            "closed "
+            "on rt/odom; zero velocity on stop, deactivate, shutdown, stale odometry and a dead "
+            "command source.",
+        .license = "Apache-2.0",
+        .params =
+            {Param::string("model", "burger", "robot model: its speed limits").one_of(models),
+             Param::real("max_linear", 0, "linear speed limit; 0 = the model's")
+                 .range(0, 5)
+                 .unit("m/s"),
+             Param::real("max_angular", 0, "angular speed limit; 0 = the model's")
+                 .range(0, 10)
+                 .unit("rad/s"),
+             Param::real("speed", 0.15,
+                         "cruise linear speed (slower/faster scale it), capped at the limit")
+                 .range(0, 5)
+                 .unit("m/s"),
+             Param::real("turn_speed", 0.8,
+                         "cruise angular speed (slower/faster scale it), capped at the limit")
+                 .range(0, 10)
+                 .unit("rad/s"),
+             Param::real("linear_accel", 0.5, "linear acceleration and braking ramp")
+                 .range(0.01, 10)
+                 .unit("m/s^2"),
+             Param::real("angular_accel", 2.0, "angular acceleration and braking ramp")
+                 .range(0.01, 30)
+                 .unit("rad/s^2"),
+             Param::real("rate", 20, "velocity republish and control rate while moving")
+                 .range(1, 100)
+                 .unit("Hz"),
+             Param::boolean(
+                 "stamped", false,
+                 "write TwistStamped on port cmd_vel_stamped instead of Twist on cmd_vel "
+                 "(TurtleBot3's enable_stamped_cmd_vel; Jazzy)"),
+             Param::string("frame_id", "base_link", "header.frame_id of TwistStamped"),
+             Param::real("default_angle", 90, "left/right angle when the intent gives none")
+                 .range(0, 360)
+                 .unit("deg"),
+             Param::real("approach_distance", 1.0, "approach distance when the intent gives none")
+                 .range(0, 10)
+                 .unit("m"),
+             Param::real("max_distance", 10, "distances above this are refused")
+                 .range(0, 1000)
+                 .unit("m"),
+             Param::real("max_angle", 360, "angles above this (either sign) are refused")
+                 .range(0, 3600)
+                 .unit("deg"),
+             Param::real("distance_tolerance", 0.01, "a drive is done this close to its goal")
+                 .range(0.001, 0.5)
+                 .unit("m"),
+             Param::real("angle_tolerance", 1.0, "a turn is done this close to its goal")
+                 .range(0.1, 30)
+                 .unit("deg"),
+             Param::real("odom_timeout", 0.5,
+                         "stop a closed-loop motion when odometry is older than this")
+                 .range(0.05, 10)
+                 .unit("s"),
+             Param::real("command_timeout", 0,
+                         "stop any motion this long after the last command; 0 = never")
+                 .range(0, 3600)
+                 .unit("s"),
+             Param::boolean(
+                 "halt_on_source_exit", true,
+                 "also stop when a command writer leaves in an orderly way (not only when its "
+                 "liveliness lease lapses)"),
+             Param::integer("stop_repeats", 3,
+                            "zero velocity is written this many times (ticks) on a stop")
+                 .range(1, 20),
+             Param::real("print_period", 1.0,
+                         "log the pose this often while moving; 0 = only on events")
+                 .range(0, 3600)
+                 .unit("s")},
+        .topics = {
+            beckon::reads<beckon_msg_Intent>("command", "beckon/command", beckon::Qos::command,
+                                             "intents from the fusion policy"),
+            beckon::reads<nav_msgs_msg_dds__Odometry_>(
+                "odom", "rt/odom", beckon::Qos::sensor,
+                "ROS 2 nav_msgs/Odometry (best effort: matches any writer)"),
+            beckon::writes<geometry_msgs_msg_dds__Twist_>(
+                "cmd_vel", "rt/cmd_vel", beckon::Qos::command,
+                "ROS 2 geometry_msgs/Twist (stamped: false)"),
+            beckon::writes<geometry_msgs_msg_dds__TwistStamped_>(
+                "cmd_vel_stamped", "rt/cmd_vel_stamped", beckon::Qos::command,
+                "ROS 2 geometry_msgs/TwistStamped (stamped: true); remap to rt/cmd_vel for Jazzy "
+                "robots")}};
   }
 
   void on_configure() override {
@@ -182,11 +222,11 @@ class TurtleBot : public beckon::Plugin {
     max_angle_ = radians(param<double>("max_angle"));
     distance_tolerance_ = param<double>("distance_tolerance");
     angle_tolerance_ = radians(param<double>("angle_tolerance"));
-    odom_timeout_ns_ = beckon::seconds(param<double>("odom_timeout")).count();
-    command_timeout_ns_ = beckon::seconds(param<double>("command_timeout")).count();
+    odom_timeout_ns_ = beckon::to_nanoseconds(param<double>("odom_timeout")).count();
+    command_timeout_ns_ = beckon::to_nanoseconds(param<double>("command_timeout")).count();
     halt_on_exit_ = param<bool>("halt_on_source_exit");
     stop_repeats_ = param<int>("stop_repeats");
-    print_period_ns_ = beckon::seconds(param<double>("print_period")).count();
+    print_period_ns_ = beckon::to_nanoseconds(param<double>("print_period")).count();
 
     plan_.reset();
     linear_ = angular_ = 0;
@@ -202,7 +242,7 @@ class TurtleBot : public beckon::Plugin {
     subscribe<beckon_msg_Intent>("command", [this](const beckon_msg_Intent& i) { on_command(i); });
     subscribe<nav_msgs_msg_dds__Odometry_>("odom", [this](const nav_msgs_msg_dds__Odometry_& o) { on_odometry(o); });
     watch_liveliness("command", [this](const beckon::Liveliness& l) { on_source_liveliness(l); });
-    every(beckon::seconds(period_s_), [this] { tick(); });
+    tick_timer_ = every(beckon::to_nanoseconds(period_s_), [this] { tick(); });
     log_info(model, ": limits ", fixed(max_linear_, 2), " m/s ", fixed(max_angular_, 2), " rad/s, cruise ",
              fixed(cruise_linear_, 2), " m/s ", fixed(cruise_angular_, 2), " rad/s, ",
              stamped_ ? "TwistStamped" : "Twist", " at ", fixed(1.0 / period_s_, 0), " Hz");
@@ -577,6 +617,7 @@ class TurtleBot : public beckon::Plugin {
 
   beckon::Publisher<geometry_msgs_msg_dds__Twist_> twist_out_;
   beckon::Publisher<geometry_msgs_msg_dds__TwistStamped_> stamped_out_;
+  beckon::Timer tick_timer_;  // the control tick, while configured
 };
 
 BECKON_PLUGIN(TurtleBot)

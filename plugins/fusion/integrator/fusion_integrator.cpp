@@ -76,53 +76,60 @@ class FusionIntegrator : public beckon::Plugin {
     using beckon::Param;
     using beckon::Qos;
     return {
-        "fusion.integrator",
-        beckon::Kind::fusion,
-        "1.0.0",
-        "Seed 000's fusion centre: the same command from speech and gesture is executed once with "
-        "a "
-        "fused confidence, different ones by winner-takes-all, a lone command when its window "
-        "closes; "
-        "'go' + pointing becomes go, 'come here' + the speaker's direction approach; stop at once.",
-        "Apache-2.0",
-        {Param::real("window", 3.0,
-                     "how long a command waits for the other modality or its direction")
-             .range(0, 60)
-             .unit("s"),
-         Param::real("min_confidence", 0.3,
-                     "intents, gestures, pointings and directions below this are ignored")
-             .range(0, 1),
-         Param::real("tie_margin", 0.05,
-                     "conflicting confidences this close are broken with the gesture distribution")
-             .range(0, 1),
-         Param::real("go_distance", 0.0,
-                     "distance slot of 'go' when speech gave none; 0 = none (backend's)")
-             .range(0, 100)
-             .unit("m"),
-         Param::real("approach_distance", 0.0,
-                     "distance slot of 'approach' when speech gave none; 0 = none (backend's)")
-             .range(0, 100)
-             .unit("m"),
-         Param::boolean("pointing_suppresses_gesture", true,
-                        "a gesture whose segment holds a pointing is that pointing, not a command"),
-         Param::map("speech", default_speech(), "intent action -> command"),
-         Param::map("gestures", default_gestures(),
-                    "gesture label -> command (not go_there/come_here)")},
-        {beckon::reads<beckon_msg_Intent>("intent", "beckon/intent", Qos::command,
-                                          "speech and typed intents (intent.grammar)"),
-         beckon::reads<beckon_msg_Gesture>("gesture", "humans/bodies/gesture", Qos::command,
-                                           "recognised gestures (gesture.dtw)"),
-         beckon::reads<beckon_msg_Pointing>(
-             "pointing", "humans/bodies/pointing", Qos::command,
-             "pointing directions (gesture.pointing), for 'go there'"),
-         beckon::reads<beckon_msg_SoundDirection>(
-             "direction", "beckon/sound_direction", Qos::sensor,
-             "speaker directions (audio.direction), for 'come here' "
-             "when the intent has no speaker_azimuth"),
-         beckon::writes<beckon_msg_Intent>(
-             "command", "beckon/command", Qos::command,
-             "robot commands: forward, backward, left, right, go, approach, "
-             "stop, slower, faster")}};
+        .name = "fusion.integrator",
+        .kind = beckon::Kind::fusion,
+        .version = "1.0.0",
+        .description =
+            "Seed 000's fusion centre: the same command from speech and gesture is executed once "
+            "with "
+            "a "
+            "fused confidence, different ones by winner-takes-all, a lone command when its window "
+            "closes; "
+            "'go' + pointing becomes go, 'come here' + the speaker's direction approach; stop at "
+            "once.",
+        .license = "Apache-2.0",
+        .params =
+            {Param::real("window", 3.0,
+                         "how long a command waits for the other modality or its direction")
+                 .range(0, 60)
+                 .unit("s"),
+             Param::real("min_confidence", 0.3,
+                         "intents, gestures, pointings and directions below this are ignored")
+                 .range(0, 1),
+             Param::real(
+                 "tie_margin", 0.05,
+                 "conflicting confidences this close are broken with the gesture distribution")
+                 .range(0, 1),
+             Param::real("go_distance", 0.0,
+                         "distance slot of 'go' when speech gave none; 0 = none (backend's)")
+                 .range(0, 100)
+                 .unit("m"),
+             Param::real("approach_distance", 0.0,
+                         "distance slot of 'approach' when speech gave none; 0 = none (backend's)")
+                 .range(0, 100)
+                 .unit("m"),
+             Param::boolean(
+                 "pointing_suppresses_gesture", true,
+                 "a gesture whose segment holds a pointing is that pointing, not a command"),
+             Param::map("speech", default_speech(), "intent action -> command"),
+             Param::map("gestures", default_gestures(),
+                        "gesture label -> command (not go_there/come_here)")},
+        .topics = {
+            beckon::reads<beckon_msg_Intent>("intent", "beckon/intent", Qos::command,
+                                             "speech and typed intents (intent.grammar)"),
+            beckon::reads<beckon_msg_Gesture>("gesture", "humans/bodies/gesture", Qos::command,
+                                              "recognised gestures (gesture.dtw)"),
+            beckon::reads<beckon_msg_Pointing>(
+                "pointing", "humans/bodies/pointing", Qos::command,
+                "pointing directions (gesture.pointing), for 'go there'"),
+            beckon::reads<beckon_msg_SoundDirection>(
+                "direction", "beckon/sound_direction", Qos::sensor,
+                "speaker directions (audio.direction), for 'come here' "
+                "when the intent has no speaker_azimuth"),
+            beckon::writes<beckon_msg_Intent>(
+                "command", "beckon/command", Qos::command,
+                "robot commands: forward, backward, left, right, go, approach, "
+                "stop, slower, faster")}};
   }
 
   void on_configure() override {
@@ -157,7 +164,7 @@ class FusionIntegrator : public beckon::Plugin {
   }
 
   void on_cleanup() override {
-    timer_.reset();  // the SDK releases the timers
+    timer_.cancel();
     core_.reset();
   }
 
@@ -233,27 +240,25 @@ class FusionIntegrator : public beckon::Plugin {
   // One one-shot timer at the core's next deadline; replaced whenever the deadline moves.
   void schedule() {
     const std::optional<std::int64_t> due = core_->deadline();
-    if (due == timer_due_ && (timer_ || !due)) return;
+    if (due == timer_due_ && (timer_.pending() || !due)) return;
     cancel_timer();
     if (!due) return;
     const std::int64_t delay = std::max<std::int64_t>(0, *due - now_ns());
     timer_due_ = due;
     timer_ = after(beckon::nanoseconds(delay), [this] {
-      timer_.reset();  // one-shot: the SDK has forgotten it
       timer_due_.reset();
       handle(core_->advance(now_ns()));
     });
   }
 
   void cancel_timer() {
-    if (timer_) cancel(*timer_);
-    timer_.reset();
+    timer_.cancel();
     timer_due_.reset();
   }
 
   std::optional<fusion::Integrator> core_;
   beckon::Publisher<beckon_msg_Intent> command_;
-  std::optional<beckon::TimerId> timer_;
+  beckon::Timer timer_;  // the next deadline of the core's window, when there is one
   std::optional<std::int64_t> timer_due_;
 };
 

@@ -78,65 +78,74 @@ class InterpreterPlugin : public beckon::Plugin {
     using beckon::Param;
     using beckon::Qos;
     return {
-        "fusion.interpreter",
-        beckon::Kind::fusion,
-        "1.0.0",
-        "Seed 001's voice interpreter for the Scitos G5: intents of scitos.gram become velocity, "
-        "nav2 goals "
-        "(rooms by name, moves composed with the pose), the latched stop and its reset, RoboHead "
-        "joints and "
-        "spoken replies (where am I, places near, help, small talk); rooms are learnt by "
-        "'this is the X' and saved atomically.",
-        "Apache-2.0",
-        {Param::path(
-             "rooms", "",
-             "rooms file (seed 001's YAML: rooms: {name: [x, y]}), rewritten on every label")
-             .required(beckon::Json("rooms.yaml")),
-         Param::path("initial_rooms", "",
-                     "rooms read when the rooms file does not exist yet (a floor's known rooms); "
-                     "empty = none"),
-         Param::real("cruise_speed", 0.5, "speed of 'drive forward'").range(0.05, 1.4).unit("m/s"),
-         Param::real("speed_step", 1.25, "'faster' multiplies the speed by this, 'slower' divides")
-             .range(1.01, 4),
-         Param::real("max_move", 20, "a longer 'move N meters' is refused")
-             .range(0.1, 1000)
-             .unit("m"),
-         Param::real("arrive_distance", 0.3,
-                     "a goal this close counts as reached (nothing left to resume)")
-             .range(0.01, 5)
-             .unit("m"),
-         Param::real("blink_time", 0.3, "eyelids stay closed this long in a blink or wink")
-             .range(0.05, 5)
-             .unit("s"),
-         Param::real("pose_timeout", 1.0,
-                     "a pose older than this is unknown (no moves composed with it)")
-             .range(0.05, 60)
-             .unit("s"),
-         Param::real("head_pan_ahead", 180, "HeadPan that looks straight ahead")
-             .range(0, 360)
-             .unit("deg"),
-         Param::real("head_turn", 45,
-                     "HeadPan added for 'left' (negative if the pan runs the other way)")
-             .range(-180, 180)
-             .unit("deg"),
-         Param::string("frame_id", "map",
-                       "frame of the pose (odometry in another frame is ignored) and of goals")},
-        {beckon::reads<beckon_msg_Intent>("intent", "beckon/intent", Qos::command,
-                                          "understood sentences (intent.grammar)"),
-         beckon::reads<nav_msgs_msg_dds__Odometry_>("odom", "rt/odom", Qos::sensor,
-                                                    "the robot's pose in the map frame"),
-         beckon::reads<std_msgs_msg_dds__Bool_>("stopped", "rt/motor_stop", Qos::state,
-                                                "backend.scitos's latched motor stop"),
-         beckon::writes<beckon_msg_VelocityCommand>("velocity", "beckon/velocity", Qos::command,
-                                                    "drive commands"),
-         beckon::writes<geometry_msgs_msg_dds__PoseStamped_>("goal", "beckon/goal", Qos::command,
-                                                             "navigation goals, frame map"),
-         beckon::writes<beckon_msg_Intent>("command", "beckon/command", Qos::command,
-                                           "stop and reset"),
-         beckon::writes<sensor_msgs_msg_dds__JointState_>("head", "beckon/head", Qos::command,
-                                                          "RoboHead joints"),
-         beckon::writes<std_msgs_msg_dds__String_>("say", "rt/beckon/say", Qos::command,
-                                                   "spoken replies")}};
+        .name = "fusion.interpreter",
+        .kind = beckon::Kind::fusion,
+        .version = "1.0.0",
+        .description =
+            "Seed 001's voice interpreter for the Scitos G5: intents of scitos.gram become "
+            "velocity, "
+            "nav2 goals "
+            "(rooms by name, moves composed with the pose), the latched stop and its reset, "
+            "RoboHead "
+            "joints and "
+            "spoken replies (where am I, places near, help, small talk); rooms are learnt by "
+            "'this is the X' and saved atomically.",
+        .license = "Apache-2.0",
+        .params =
+            {Param::path(
+                 "rooms", "",
+                 "rooms file (seed 001's YAML: rooms: {name: [x, y]}), rewritten on every label")
+                 .required(beckon::Json("rooms.yaml")),
+             Param::path(
+                 "initial_rooms", "",
+                 "rooms read when the rooms file does not exist yet (a floor's known rooms); "
+                 "empty = none"),
+             Param::real("cruise_speed", 0.5, "speed of 'drive forward'")
+                 .range(0.05, 1.4)
+                 .unit("m/s"),
+             Param::real("speed_step", 1.25,
+                         "'faster' multiplies the speed by this, 'slower' divides")
+                 .range(1.01, 4),
+             Param::real("max_move", 20, "a longer 'move N meters' is refused")
+                 .range(0.1, 1000)
+                 .unit("m"),
+             Param::real("arrive_distance", 0.3,
+                         "a goal this close counts as reached (nothing left to resume)")
+                 .range(0.01, 5)
+                 .unit("m"),
+             Param::real("blink_time", 0.3, "eyelids stay closed this long in a blink or wink")
+                 .range(0.05, 5)
+                 .unit("s"),
+             Param::real("pose_timeout", 1.0,
+                         "a pose older than this is unknown (no moves composed with it)")
+                 .range(0.05, 60)
+                 .unit("s"),
+             Param::real("head_pan_ahead", 180, "HeadPan that looks straight ahead")
+                 .range(0, 360)
+                 .unit("deg"),
+             Param::real("head_turn", 45,
+                         "HeadPan added for 'left' (negative if the pan runs the other way)")
+                 .range(-180, 180)
+                 .unit("deg"),
+             Param::string(
+                 "frame_id", "map",
+                 "frame of the pose (odometry in another frame is ignored) and of goals")},
+        .topics = {beckon::reads<beckon_msg_Intent>("intent", "beckon/intent", Qos::command,
+                                                    "understood sentences (intent.grammar)"),
+                   beckon::reads<nav_msgs_msg_dds__Odometry_>("odom", "rt/odom", Qos::sensor,
+                                                              "the robot's pose in the map frame"),
+                   beckon::reads<std_msgs_msg_dds__Bool_>("stopped", "rt/motor_stop", Qos::state,
+                                                          "backend.scitos's latched motor stop"),
+                   beckon::writes<beckon_msg_VelocityCommand>("velocity", "beckon/velocity",
+                                                              Qos::command, "drive commands"),
+                   beckon::writes<geometry_msgs_msg_dds__PoseStamped_>(
+                       "goal", "beckon/goal", Qos::command, "navigation goals, frame map"),
+                   beckon::writes<beckon_msg_Intent>("command", "beckon/command", Qos::command,
+                                                     "stop and reset"),
+                   beckon::writes<sensor_msgs_msg_dds__JointState_>(
+                       "head", "beckon/head", Qos::command, "RoboHead joints"),
+                   beckon::writes<std_msgs_msg_dds__String_>("say", "rt/beckon/say", Qos::command,
+                                                             "spoken replies")}};
   }
 
   void on_configure() override {
@@ -161,7 +170,7 @@ class InterpreterPlugin : public beckon::Plugin {
     c.arrive_distance = param<double>("arrive_distance");
     brain_.emplace(c, rooms_);
     blink_time_ = param<double>("blink_time");
-    pose_timeout_ns_ = beckon::seconds(param<double>("pose_timeout")).count();
+    pose_timeout_ns_ = beckon::to_nanoseconds(param<double>("pose_timeout")).count();
     head_pan_ = {param<double>("head_pan_ahead"), param<double>("head_turn")};
     frame_id_ = param<std::string>("frame_id");
     pose_.reset();
@@ -284,7 +293,7 @@ class InterpreterPlugin : public beckon::Plugin {
     publish_joints(*joints);
     if (a.part == "eyelids" &&
         (a.state == "state=blink" || a.state == "state=wink"))  // the lids open again
-      after(beckon::seconds(blink_time_), [this, wink = a.state == "state=wink"] {
+      blink_timer_ = after(beckon::to_nanoseconds(blink_time_), [this, wink = a.state == "state=wink"] {
         publish_joints(wink ? Joints{{"EyeLidLeft"}, {0}}
                             : Joints{{"EyeLidLeft", "EyeLidRight"}, {0, 0}});
       });
@@ -331,6 +340,7 @@ class InterpreterPlugin : public beckon::Plugin {
   beckon::Publisher<beckon_msg_Intent> command_;
   beckon::Publisher<sensor_msgs_msg_dds__JointState_> head_;
   beckon::Publisher<std_msgs_msg_dds__String_> say_;
+  beckon::Timer blink_timer_;  // the head lights back after a blink or wink
 };
 
 BECKON_PLUGIN(InterpreterPlugin)

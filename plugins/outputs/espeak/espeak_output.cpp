@@ -193,35 +193,44 @@ class EspeakOutput : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"output.espeak",
-            beckon::Kind::output,
-            "1.0.0",
+    return {
+        .name = "output.espeak",
+        .kind = beckon::Kind::output,
+        .version = "1.0.0",
+        .description =
             "Speaks the robot's replies with the espeak-ng library: one WAV file per sentence "
             "(output: file) or the sound device (output: device); publishes a latched speaking "
             "state so recognisers can ignore the robot's own voice.",
-            "Apache-2.0",
-            {Param::string("voice", "en", "espeak-ng voice or language (espeak-ng --voices lists them)"),
-             Param::integer("rate", espeakRATE_NORMAL, "speaking rate")
-                 .range(espeakRATE_MINIMUM, espeakRATE_MAXIMUM)
-                 .unit("words/min"),
-             Param::integer("pitch", 50, "base pitch (50 = normal)").range(0, 99),
-             Param::string("output", "file",
-                           "file: one WAV per sentence in wav_dir; device: play on the sound device "
-                           "(falls back to file, with an error logged, when there is none)")
-                 .one_of({"file", "device"}),
-             Param::path("wav_dir", "",
-                         "folder for the WAV files (speech-000001.wav, ... counted from 1 at each "
-                         "configure; existing ones are overwritten); empty = "
-                         "<system temp dir>/beckon-espeak/<instance>"),
-             Param::boolean("publish_audio", true,
-                            "file mode: also publish each sentence as one AudioChunk on port 'audio'")},
-            {beckon::reads<std_msgs_msg_dds__String_>("say", "rt/beckon/say", beckon::Qos::command,
-                                                      "sentences to speak, in order; blank ones are ignored"),
-             beckon::writes<beckon_msg_SpeakingState>("speaking", "beckon/speaking", beckon::Qos::state,
-                                                      "true while a sentence is synthesised or played"),
-             beckon::writes<beckon_msg_AudioChunk>("audio", "beckon/speech_audio", beckon::Qos::sensor,
-                                                   "file mode: each sentence as one mono chunk, "
-                                                   "end_of_stream set, utterance_id = the text")}};
+        .license = "Apache-2.0",
+        .params = {Param::string("voice", "en",
+                                 "espeak-ng voice or language (espeak-ng --voices lists them)"),
+                   Param::integer("rate", espeakRATE_NORMAL, "speaking rate")
+                       .range(espeakRATE_MINIMUM, espeakRATE_MAXIMUM)
+                       .unit("words/min"),
+                   Param::integer("pitch", 50, "base pitch (50 = normal)").range(0, 99),
+                   Param::string(
+                       "output", "file",
+                       "file: one WAV per sentence in wav_dir; device: play on the sound device "
+                       "(falls back to file, with an error logged, when there is none)")
+                       .one_of({"file", "device"}),
+                   Param::path(
+                       "wav_dir", "",
+                       "folder for the WAV files (speech-000001.wav, ... counted from 1 at each "
+                       "configure; existing ones are overwritten); empty = "
+                       "<system temp dir>/beckon-espeak/<instance>"),
+                   Param::boolean(
+                       "publish_audio", true,
+                       "file mode: also publish each sentence as one AudioChunk on port 'audio'")},
+        .topics = {beckon::reads<std_msgs_msg_dds__String_>(
+                       "say", "rt/beckon/say", beckon::Qos::command,
+                       "sentences to speak, in order; blank ones are ignored"),
+                   beckon::writes<beckon_msg_SpeakingState>(
+                       "speaking", "beckon/speaking", beckon::Qos::state,
+                       "true while a sentence is synthesised or played"),
+                   beckon::writes<beckon_msg_AudioChunk>(
+                       "audio", "beckon/speech_audio", beckon::Qos::sensor,
+                       "file mode: each sentence as one mono chunk, "
+                       "end_of_stream set, utterance_id = the text")}};
   }
 
   void on_configure() override {

@@ -69,46 +69,54 @@ class AudioDirection : public beckon::Plugin {
     beckon::Json kinect = beckon::Json::array();
     for (const double y : kKinectPositions) kinect.push_back(beckon::Json(y));
     return {
-        "audio.direction",
-        beckon::Kind::recognizer,
-        "1.0.0",
-        "Direction of arrival of a speaker from a microphone array's multichannel audio by "
-        "SRP-PHAT (GCC-PHAT over every microphone pair): one azimuth per analysed window above "
-        "a level threshold. A linear array reports -90..+90 degrees (front and back are "
-        "ambiguous).",
-        "Apache-2.0",
-        {Param::list("mic_positions", kinect,
-                     "microphone positions in metres, one per channel in channel order: numbers "
-                     "= along the y axis (left positive), or [x, y] pairs; default: Kinect v1"),
-         Param::real("speed_of_sound", 343.0, "speed of sound").range(100, 2000).unit("m/s"),
-         Param::real("window_ms", 64.0, "analysis window (zero-padded to a power of two)")
-             .range(4, 1000)
-             .unit("ms"),
-         Param::real("hop_ms", 32.0, "time from one window to the next").range(1, 1000).unit("ms"),
-         Param::real("min_level_db", -50.0, "windows quieter than this are not analysed")
-             .range(-120, 0)
-             .unit("dBFS"),
-         Param::real("min_frequency", 300.0, "lowest frequency of the PHAT band")
-             .range(0, 384000)
-             .unit("Hz"),
-         Param::real("max_frequency", 4000.0, "highest frequency of the PHAT band (cut at Nyquist)")
-             .range(1, 384000)
-             .unit("Hz"),
-         Param::real("phat_beta", 0.7,
-                     "whitening exponent: cross spectra divided by |X_i X_j|^beta; 1 = pure PHAT, "
-                     "lower keeps strong bins weightier (more robust to noise)")
-             .range(0, 1),
-         Param::real("angle_resolution", 1.0,
-                     "spacing of candidate azimuths before parabolic refinement")
-             .range(0.1, 10)
-             .unit("deg"),
-         Param::string("frame_id", "mic_array",
-                       "header.frame_id of the directions (the array frame)")},
-        {beckon::reads<beckon_msg_AudioChunk>("audio", "beckon/audio", beckon::Qos::sensor,
-                                              "interleaved PCM16, one channel per microphone"),
-         beckon::writes<beckon_msg_SoundDirection>(
-             "direction", "beckon/sound_direction", beckon::Qos::sensor,
-             "one direction per analysed window above min_level_db")}};
+        .name = "audio.direction",
+        .kind = beckon::Kind::recognizer,
+        .version = "1.0.0",
+        .description =
+            "Direction of arrival of a speaker from a microphone array's multichannel audio by "
+            "SRP-PHAT (GCC-PHAT over every microphone pair): one azimuth per analysed window above "
+            "a level threshold. A linear array reports -90..+90 degrees (front and back are "
+            "ambiguous).",
+        .license = "Apache-2.0",
+        .params =
+            {Param::list(
+                 "mic_positions", kinect,
+                 "microphone positions in metres, one per channel in channel order: numbers "
+                 "= along the y axis (left positive), or [x, y] pairs; default: Kinect v1"),
+             Param::real("speed_of_sound", 343.0, "speed of sound").range(100, 2000).unit("m/s"),
+             Param::real("window_ms", 64.0, "analysis window (zero-padded to a power of two)")
+                 .range(4, 1000)
+                 .unit("ms"),
+             Param::real("hop_ms", 32.0, "time from one window to the next")
+                 .range(1, 1000)
+                 .unit("ms"),
+             Param::real("min_level_db", -50.0, "windows quieter than this are not analysed")
+                 .range(-120, 0)
+                 .unit("dBFS"),
+             Param::real("min_frequency", 300.0, "lowest frequency of the PHAT band")
+                 .range(0, 384000)
+                 .unit("Hz"),
+             Param::real("max_frequency", 4000.0,
+                         "highest frequency of the PHAT band (cut at Nyquist)")
+                 .range(1, 384000)
+                 .unit("Hz"),
+             Param::real(
+                 "phat_beta", 0.7,
+                 "whitening exponent: cross spectra divided by |X_i X_j|^beta; 1 = pure PHAT, "
+                 "lower keeps strong bins weightier (more robust to noise)")
+                 .range(0, 1),
+             Param::real("angle_resolution", 1.0,
+                         "spacing of candidate azimuths before parabolic refinement")
+                 .range(0.1, 10)
+                 .unit("deg"),
+             Param::string("frame_id", "mic_array",
+                           "header.frame_id of the directions (the array frame)")},
+        .topics = {
+            beckon::reads<beckon_msg_AudioChunk>("audio", "beckon/audio", beckon::Qos::sensor,
+                                                 "interleaved PCM16, one channel per microphone"),
+            beckon::writes<beckon_msg_SoundDirection>(
+                "direction", "beckon/sound_direction", beckon::Qos::sensor,
+                "one direction per analysed window above min_level_db")}};
   }
 
   void on_configure() override {

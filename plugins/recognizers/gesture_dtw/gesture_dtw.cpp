@@ -44,35 +44,58 @@ class GestureDtw : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"gesture.dtw",
-            beckon::Kind::recognizer,
-            "1.0.0",
-            "Recognises arm gestures in skeleton frames: segments them at the resting pose (or takes "
+    return {
+        .name = "gesture.dtw",
+        .kind = beckon::Kind::recognizer,
+        .version = "1.0.0",
+        .description =
+            "Recognises arm gestures in skeleton frames: segments them at the resting pose (or "
+            "takes "
             "replayed clips whole) and finds the nearest template of a database by exact DTW.",
-            "Apache-2.0",
-            {Param::path("database", "", "template database (beckon gesture train); empty = the shipped "
-                                         "MSR Action3D one"),
-             Param::string("segmentation", "rest", "rest: gestures start and end at the resting pose; "
-                                                   "clips: each replayed clip (Skeleton.clip_id) is one")
-                 .one_of({"rest", "clips"}),
-             Param::real("rest_angle", 30, "an arm rests when shoulder->hand is this close to straight down")
-                 .range(5, 90)
-                 .unit("deg"),
-             Param::real("rest_hold", 0.2, "rest this long ends a gesture").range(0.01, 5).unit("s"),
-             Param::real("min_duration", 0.4, "shorter movements are ignored").range(0, 60).unit("s"),
-             Param::real("max_duration", 6.0, "longer segments are rejected").range(0.1, 600).unit("s"),
-             Param::real("timeout", 10.0, "moving this long without rest: dropped").range(0.1, 3600).unit("s"),
-             Param::integer("band", -1, "Sakoe-Chiba half-width in frames, -1 = none").range(-1, 10000),
-             Param::real("reject_distance", -1, "nearest distance above it = rejected; -1 = the database's, "
-                                                "0 = never")
-                 .range(-1, 1e9),
-             Param::real("min_confidence", 0.3, "best class share below it = rejected as ambiguous").range(0, 1),
-             Param::real("sharpness", 10, "distribution: share ~ exp(-sharpness (d/d_best - 1))").range(0.1, 1000),
-             Param::real("relevance", 0.25, "classes beyond (1 + relevance) x the best distance get no share")
-                 .range(0, 10)},
-            {beckon::reads<beckon_msg_Skeleton>("skeleton", "humans/bodies/skeleton", beckon::Qos::sensor),
-             beckon::writes<beckon_msg_Gesture>("gesture", "humans/bodies/gesture", beckon::Qos::command,
-                                                "one per segment: recognised or rejected, with the distribution")}};
+        .license = "Apache-2.0",
+        .params = {Param::path("database", "",
+                               "template database (beckon gesture train); empty = the shipped "
+                               "MSR Action3D one"),
+                   Param::string("segmentation", "rest",
+                                 "rest: gestures start and end at the resting pose; "
+                                 "clips: each replayed clip (Skeleton.clip_id) is one")
+                       .one_of({"rest", "clips"}),
+                   Param::real("rest_angle", 30,
+                               "an arm rests when shoulder->hand is this close to straight down")
+                       .range(5, 90)
+                       .unit("deg"),
+                   Param::real("rest_hold", 0.2, "rest this long ends a gesture")
+                       .range(0.01, 5)
+                       .unit("s"),
+                   Param::real("min_duration", 0.4, "shorter movements are ignored")
+                       .range(0, 60)
+                       .unit("s"),
+                   Param::real("max_duration", 6.0, "longer segments are rejected")
+                       .range(0.1, 600)
+                       .unit("s"),
+                   Param::real("timeout", 10.0, "moving this long without rest: dropped")
+                       .range(0.1, 3600)
+                       .unit("s"),
+                   Param::integer("band", -1, "Sakoe-Chiba half-width in frames, -1 = none")
+                       .range(-1, 10000),
+                   Param::real("reject_distance", -1,
+                               "nearest distance above it = rejected; -1 = the database's, "
+                               "0 = never")
+                       .range(-1, 1e9),
+                   Param::real("min_confidence", 0.3,
+                               "best class share below it = rejected as ambiguous")
+                       .range(0, 1),
+                   Param::real("sharpness", 10,
+                               "distribution: share ~ exp(-sharpness (d/d_best - 1))")
+                       .range(0.1, 1000),
+                   Param::real("relevance", 0.25,
+                               "classes beyond (1 + relevance) x the best distance get no share")
+                       .range(0, 10)},
+        .topics = {beckon::reads<beckon_msg_Skeleton>("skeleton", "humans/bodies/skeleton",
+                                                      beckon::Qos::sensor),
+                   beckon::writes<beckon_msg_Gesture>(
+                       "gesture", "humans/bodies/gesture", beckon::Qos::command,
+                       "one per segment: recognised or rejected, with the distribution")}};
   }
 
   void on_configure() override {

@@ -32,45 +32,50 @@ class GesturePointing : public beckon::Plugin {
   static beckon::TypeInfo info() {
     using beckon::Param;
     return {
-        "gesture.pointing",
-        beckon::Kind::recognizer,
-        "1.0.0",
-        "Where a body points, from its skeleton: the arm that is extended and raised, its "
-        "ground-plane angle (negative = to the left) and 3D ray, published once it has been "
-        "held steady; and which zone each hand is in (above the neck, between neck and "
-        "hips, below the hips) whenever that changes.",
-        "Apache-2.0",
-        {Param::real("hold_time", 0.5,
-                     "the ray must stay within steady_angle this long (frame time) before "
-                     "the pointing is published")
-             .range(0, 10)
-             .unit("s"),
-         Param::real("steady_angle", 5.0, "how far the ray may wander from where the hold began")
-             .range(0.5, 45)
-             .unit("deg"),
-         Param::real("min_extension", 0.9,
-                     "straightness an arm needs to point: |shoulder->wrist| / "
-                     "(|shoulder->elbow| + |elbow->wrist|)")
-             .range(0.5, 1),
-         Param::real("min_confidence", 0.5, "joints tracked with less confidence count as missing")
-             .range(0, 1),
-         Param::real("raise_angle", 30.0,
-                     "shoulder->hand must be this far from straight down (an arm at rest) "
-                     "and from straight up")
-             .range(0, 80)
-             .unit("deg"),
-         Param::string("vector", "shoulder-hand",
-                       "the vector whose ground-plane projection gives the angle")
-             .one_of({"shoulder-hand", "elbow-hand"})},
-        {beckon::reads<beckon_msg_Skeleton>("skeleton", "humans/bodies/skeleton",
-                                            beckon::Qos::sensor,
-                                            "bodies in the sensor frame, any joints"),
-         beckon::writes<beckon_msg_Pointing>("pointing", "humans/bodies/pointing",
-                                             beckon::Qos::command,
-                                             "one per steady pointing (hold)"),
-         beckon::writes<beckon_msg_HandZones>("zones", "humans/bodies/hand_zones",
-                                              beckon::Qos::state,
-                                              "a body's hand zones, when one changes")}};
+        .name = "gesture.pointing",
+        .kind = beckon::Kind::recognizer,
+        .version = "1.0.0",
+        .description =
+            "Where a body points, from its skeleton: the arm that is extended and raised, its "
+            "ground-plane angle (negative = to the left) and 3D ray, published once it has been "
+            "held steady; and which zone each hand is in (above the neck, between neck and "
+            "hips, below the hips) whenever that changes.",
+        .license = "Apache-2.0",
+        .params = {Param::real(
+                       "hold_time", 0.5,
+                       "the ray must stay within steady_angle this long (frame time) before "
+                       "the pointing is published")
+                       .range(0, 10)
+                       .unit("s"),
+                   Param::real("steady_angle", 5.0,
+                               "how far the ray may wander from where the hold began")
+                       .range(0.5, 45)
+                       .unit("deg"),
+                   Param::real("min_extension", 0.9,
+                               "straightness an arm needs to point: |shoulder->wrist| / "
+                               "(|shoulder->elbow| + |elbow->wrist|)")
+                       .range(0.5, 1),
+                   Param::real("min_confidence", 0.5,
+                               "joints tracked with less confidence count as missing")
+                       .range(0, 1),
+                   Param::real(
+                       "raise_angle", 30.0,
+                       "shoulder->hand must be this far from straight down (an arm at rest) "
+                       "and from straight up")
+                       .range(0, 80)
+                       .unit("deg"),
+                   Param::string("vector", "shoulder-hand",
+                                 "the vector whose ground-plane projection gives the angle")
+                       .one_of({"shoulder-hand", "elbow-hand"})},
+        .topics = {beckon::reads<beckon_msg_Skeleton>("skeleton", "humans/bodies/skeleton",
+                                                      beckon::Qos::sensor,
+                                                      "bodies in the sensor frame, any joints"),
+                   beckon::writes<beckon_msg_Pointing>("pointing", "humans/bodies/pointing",
+                                                       beckon::Qos::command,
+                                                       "one per steady pointing (hold)"),
+                   beckon::writes<beckon_msg_HandZones>("zones", "humans/bodies/hand_zones",
+                                                        beckon::Qos::state,
+                                                        "a body's hand zones, when one changes")}};
   }
 
   void on_configure() override {

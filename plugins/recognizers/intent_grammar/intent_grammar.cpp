@@ -47,27 +47,37 @@ class IntentGrammar : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"intent.grammar",
-            beckon::Kind::recognizer,
-            "1.0.0",
-            "Maps utterance text to an intent with a JSGF grammar: the best parse's action slot is the "
-            "action, its other slots the intent's slots. Not confident enough or not in the grammar: no "
+    return {
+        .name = "intent.grammar",
+        .kind = beckon::Kind::recognizer,
+        .version = "1.0.0",
+        .description =
+            "Maps utterance text to an intent with a JSGF grammar: the best parse's action slot is "
+            "the "
+            "action, its other slots the intent's slots. Not confident enough or not in the "
+            "grammar: no "
             "intent, and the robot asks again.",
-            "Apache-2.0",
-            {Param::path("grammar", "",
-                         "JSGF grammar file; empty = the shipped movement.gram (share/beckon/grammars)"),
-             Param::real("min_confidence", 0.5, "utterances less confident than this are not understood")
+        .license = "Apache-2.0",
+        .params =
+            {Param::path(
+                 "grammar", "",
+                 "JSGF grammar file; empty = the shipped movement.gram (share/beckon/grammars)"),
+             Param::real("min_confidence", 0.5,
+                         "utterances less confident than this are not understood")
                  .range(0, 1),
-             Param::string("again_text", "Again, please.", "what to say when an utterance is not understood"),
+             Param::string("again_text", "Again, please.",
+                           "what to say when an utterance is not understood"),
              Param::string("action_slot", "action", "the grammar slot that becomes Intent.action"),
              Param::boolean("say_when_not_understood", true,
                             "also say again_text when a sentence is not in the grammar")},
-            {beckon::reads<beckon_msg_Utterance>("utterance", "beckon/utterance", beckon::Qos::command,
-                                                 "sentences to understand"),
-             beckon::writes<beckon_msg_Intent>("intent", "beckon/intent", beckon::Qos::command,
-                                               "one intent per understood utterance"),
-             beckon::writes<std_msgs_msg_dds__String_>("say", "rt/beckon/say", beckon::Qos::command,
-                                                       "what the robot should say (asks to repeat)")}};
+        .topics = {
+            beckon::reads<beckon_msg_Utterance>("utterance", "beckon/utterance",
+                                                beckon::Qos::command, "sentences to understand"),
+            beckon::writes<beckon_msg_Intent>("intent", "beckon/intent", beckon::Qos::command,
+                                              "one intent per understood utterance"),
+            beckon::writes<std_msgs_msg_dds__String_>(
+                "say", "rt/beckon/say", beckon::Qos::command,
+                "what the robot should say (asks to repeat)")}};
   }
 
   void on_configure() override {

@@ -180,20 +180,27 @@ class IntentKeywords : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"intent.keywords",
-            beckon::Kind::recognizer,
-            "1.0.0",
-            "Maps utterance text to an intent with a word table from the config: the action with the "
-            "longest phrase found word for word wins, 'stop' always wins; numbers with units become "
+    return {
+        .name = "intent.keywords",
+        .kind = beckon::Kind::recognizer,
+        .version = "1.0.0",
+        .description =
+            "Maps utterance text to an intent with a word table from the config: the action with "
+            "the "
+            "longest phrase found word for word wins, 'stop' always wins; numbers with units "
+            "become "
             "distance and angle slots.",
-            "Apache-2.0",
-            {Param::map("table", default_table(), "action -> list of phrases, in priority order for ties"),
-             Param::real("min_confidence", 0.5, "utterances less confident than this are not understood")
-                 .range(0, 1)},
-            {beckon::reads<beckon_msg_Utterance>("utterance", "beckon/utterance", beckon::Qos::command,
-                                                 "sentences to understand"),
-             beckon::writes<beckon_msg_Intent>("intent", "beckon/intent", beckon::Qos::command,
-                                               "one intent per understood utterance")}};
+        .license = "Apache-2.0",
+        .params = {Param::map("table", default_table(),
+                              "action -> list of phrases, in priority order for ties"),
+                   Param::real("min_confidence", 0.5,
+                               "utterances less confident than this are not understood")
+                       .range(0, 1)},
+        .topics = {
+            beckon::reads<beckon_msg_Utterance>("utterance", "beckon/utterance",
+                                                beckon::Qos::command, "sentences to understand"),
+            beckon::writes<beckon_msg_Intent>("intent", "beckon/intent", beckon::Qos::command,
+                                              "one intent per understood utterance")}};
   }
 
   void on_configure() override {

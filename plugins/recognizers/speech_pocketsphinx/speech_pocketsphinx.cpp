@@ -45,50 +45,80 @@ class SpeechPocketsphinx : public beckon::Plugin {
   static beckon::TypeInfo info() {
     using beckon::Param;
     return {
-        "speech.pocketsphinx",
-        beckon::Kind::recognizer,
-        "1.0.0",
-        "Speech recognition with pocketsphinx constrained by a JSGF grammar (or keyword spotting): "
-        "endpointing or push-to-talk, calibrated confidence, n-best, word timings, slots, speaker "
-        "direction; ignores audio while the robot speaks.",
-        "Apache-2.0",
-        {Param::path("grammar", "", "JSGF grammar; empty = the shipped movement.gram"),
-         Param::string("mode", "grammar", "grammar: decode with the grammar; keywords: spot keyphrases")
-             .one_of({"grammar", "keywords"}),
-         Param::list("keyphrases", beckon::Json::array(), "keyword mode: phrases to spot"),
-         Param::real("keyword_threshold", 1e-20, "keyword mode: pocketsphinx detection threshold").range(1e-60, 1),
-         Param::path("model", "", "folder with en-us/ and cmudict-en-us.dict; empty = Debian's pocketsphinx-en-us"),
-         Param::integer("background_words", 100, "frequent English words competing with the grammar; 0 = none")
-             .range(0, 20000),
-         Param::integer("background_min_distance", speech::RecognizerOptions{}.background_min_distance,
-                        "background words must differ from every grammar word by this many phones")
-             .range(1, 10),
-         Param::real("calibration_slope", speech::Calibration{}.slope, "confidence = 1/(1+exp(-(slope*margin+offset)))"),
-         Param::real("calibration_offset", speech::Calibration{}.offset, "see calibration_slope and README"),
-         Param::string("endpointing", "auto", "auto: find speech in the stream; push_to_talk: an utterance "
-                                              "is everything up to a chunk with end_of_stream")
-             .one_of({"auto", "push_to_talk"}),
-         Param::real("short_pause_ms", 100, "pause that ends a sentence the grammar accepts").range(20, 2000).unit("ms"),
-         Param::real("long_pause_ms", 500, "pause that ends any utterance").range(50, 5000).unit("ms"),
-         Param::real("start_db", 12, "speech = this far above the noise floor").range(3, 40).unit("dB"),
-         Param::real("min_level_db", -55, "quieter frames are never speech").range(-100, 0).unit("dBFS"),
-         Param::integer("channel", 0, "channel of multichannel audio to decode").range(0, 63),
-         Param::integer("nbest", 5, "hypotheses per utterance (1 = best only)").range(1, 20),
-         Param::real("cold_redecode", speech::RecognizerOptions{}.cold_redecode_s,
-                     "until this much audio was decoded, each utterance is decoded twice (the cepstral "
-                     "mean starts far from a new microphone); 0 = never").range(0, 600).unit("s"),
-         Param::list("pronunciations", beckon::Json::array(),
-                     "extra dictionary entries, each \"word PH ON ES\" (CMU phones)"),
-         Param::real("mute_tail_ms", 300, "keep ignoring audio this long after the robot stopped speaking")
-             .range(0, 5000)
-             .unit("ms")},
-        {beckon::reads<beckon_msg_AudioChunk>("audio", "beckon/audio", beckon::Qos::sensor, "16 kHz PCM16 audio"),
-         beckon::reads<beckon_msg_SpeakingState>("speaking", "beckon/speaking", beckon::Qos::state,
-                                                 "the robot's own voice: audio is ignored while it speaks"),
-         beckon::reads<beckon_msg_SoundDirection>("direction", "beckon/sound_direction", beckon::Qos::sensor,
-                                                  "speaker direction (audio.direction), attached to utterances"),
-         beckon::writes<beckon_msg_Utterance>("utterance", "beckon/utterance", beckon::Qos::command,
-                                              "one per recognised stretch of speech")}};
+        .name = "speech.pocketsphinx",
+        .kind = beckon::Kind::recognizer,
+        .version = "1.0.0",
+        .description =
+            "Speech recognition with pocketsphinx constrained by a JSGF grammar (or keyword "
+            "spotting): "
+            "endpointing or push-to-talk, calibrated confidence, n-best, word timings, slots, "
+            "speaker "
+            "direction; ignores audio while the robot speaks.",
+        .license = "Apache-2.0",
+        .params =
+            {Param::path("grammar", "", "JSGF grammar; empty = the shipped movement.gram"),
+             Param::string("mode", "grammar",
+                           "grammar: decode with the grammar; keywords: spot keyphrases")
+                 .one_of({"grammar", "keywords"}),
+             Param::list("keyphrases", beckon::Json::array(), "keyword mode: phrases to spot"),
+             Param::real("keyword_threshold", 1e-20,
+                         "keyword mode: pocketsphinx detection threshold")
+                 .range(1e-60, 1),
+             Param::path(
+                 "model", "",
+                 "folder with en-us/ and cmudict-en-us.dict; empty = Debian's pocketsphinx-en-us"),
+             Param::integer("background_words", 100,
+                            "frequent English words competing with the grammar; 0 = none")
+                 .range(0, 20000),
+             Param::integer(
+                 "background_min_distance", speech::RecognizerOptions{}.background_min_distance,
+                 "background words must differ from every grammar word by this many phones")
+                 .range(1, 10),
+             Param::real("calibration_slope", speech::Calibration{}.slope,
+                         "confidence = 1/(1+exp(-(slope*margin+offset)))"),
+             Param::real("calibration_offset", speech::Calibration{}.offset,
+                         "see calibration_slope and README"),
+             Param::string("endpointing", "auto",
+                           "auto: find speech in the stream; push_to_talk: an utterance "
+                           "is everything up to a chunk with end_of_stream")
+                 .one_of({"auto", "push_to_talk"}),
+             Param::real("short_pause_ms", 100, "pause that ends a sentence the grammar accepts")
+                 .range(20, 2000)
+                 .unit("ms"),
+             Param::real("long_pause_ms", 500, "pause that ends any utterance")
+                 .range(50, 5000)
+                 .unit("ms"),
+             Param::real("start_db", 12, "speech = this far above the noise floor")
+                 .range(3, 40)
+                 .unit("dB"),
+             Param::real("min_level_db", -55, "quieter frames are never speech")
+                 .range(-100, 0)
+                 .unit("dBFS"),
+             Param::integer("channel", 0, "channel of multichannel audio to decode").range(0, 63),
+             Param::integer("nbest", 5, "hypotheses per utterance (1 = best only)").range(1, 20),
+             Param::real(
+                 "cold_redecode", speech::RecognizerOptions{}.cold_redecode_s,
+                 "until this much audio was decoded, each utterance is decoded twice (the cepstral "
+                 "mean starts far from a new microphone); 0 = never")
+                 .range(0, 600)
+                 .unit("s"),
+             Param::list("pronunciations", beckon::Json::array(),
+                         "extra dictionary entries, each \"word PH ON ES\" (CMU phones)"),
+             Param::real("mute_tail_ms", 300,
+                         "keep ignoring audio this long after the robot stopped speaking")
+                 .range(0, 5000)
+                 .unit("ms")},
+        .topics = {beckon::reads<beckon_msg_AudioChunk>("audio", "beckon/audio",
+                                                        beckon::Qos::sensor, "16 kHz PCM16 audio"),
+                   beckon::reads<beckon_msg_SpeakingState>(
+                       "speaking", "beckon/speaking", beckon::Qos::state,
+                       "the robot's own voice: audio is ignored while it speaks"),
+                   beckon::reads<beckon_msg_SoundDirection>(
+                       "direction", "beckon/sound_direction", beckon::Qos::sensor,
+                       "speaker direction (audio.direction), attached to utterances"),
+                   beckon::writes<beckon_msg_Utterance>("utterance", "beckon/utterance",
+                                                        beckon::Qos::command,
+                                                        "one per recognised stretch of speech")}};
   }
 
   void on_configure() override {

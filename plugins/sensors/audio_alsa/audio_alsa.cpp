@@ -142,33 +142,38 @@ class AudioAlsa : public beckon::Plugin {
     using beckon::Param;
     namespace audio = beckon::audio;
     return {
-        "audio.alsa",
-        beckon::Kind::sensor,
-        "1.0.0",
-        "Live microphone: captures an ALSA capture device (sound card, USB or Kinect microphone "
-        "array, PulseAudio through 'pulse') as a stream of interleaved PCM16 audio chunks; every "
-        "channel is carried unchanged.",
-        "Apache-2.0",
-        {Param::string("device", "",
-                       "ALSA capture device: default, hw:CARD=Array,DEV=0, plughw:1,0, pulse, "
-                       "dsnoop:..., null (silence) or a name from asound.conf; `arecord -L` "
-                       "lists them")
-             .required(beckon::Json("null")),
-         Param::integer("rate", 16000, "sample rate to capture at")
-             .range(audio::kMinSampleRate, audio::kMaxSampleRate)
-             .unit("Hz"),
-         Param::integer("channels", 1, "channels to capture (all of an array's microphones)")
-             .range(1, 64),
-         Param::real("chunk_ms", 20.0, "duration of one chunk").range(1, 1000).unit("ms"),
-         Param::real("buffer_ms", 100.0,
-                     "ALSA buffer (a period is a quarter of it): longer survives longer stalls "
-                     "without overruns")
-             .range(10, 2000)
-             .unit("ms"),
-         Param::boolean("resample", true,
-                        "let alsa-lib convert the rate when the device cannot capture at 'rate' "
-                        "(plug devices: default, plughw:..., pulse)")},
-        {beckon::writes<beckon_msg_AudioChunk>(
+        .name = "audio.alsa",
+        .kind = beckon::Kind::sensor,
+        .version = "1.0.0",
+        .description =
+            "Live microphone: captures an ALSA capture device (sound card, USB or Kinect "
+            "microphone "
+            "array, PulseAudio through 'pulse') as a stream of interleaved PCM16 audio chunks; "
+            "every "
+            "channel is carried unchanged.",
+        .license = "Apache-2.0",
+        .params =
+            {Param::string("device", "",
+                           "ALSA capture device: default, hw:CARD=Array,DEV=0, plughw:1,0, pulse, "
+                           "dsnoop:..., null (silence) or a name from asound.conf; `arecord -L` "
+                           "lists them")
+                 .required(beckon::Json("null")),
+             Param::integer("rate", 16000, "sample rate to capture at")
+                 .range(audio::kMinSampleRate, audio::kMaxSampleRate)
+                 .unit("Hz"),
+             Param::integer("channels", 1, "channels to capture (all of an array's microphones)")
+                 .range(1, 64),
+             Param::real("chunk_ms", 20.0, "duration of one chunk").range(1, 1000).unit("ms"),
+             Param::real("buffer_ms", 100.0,
+                         "ALSA buffer (a period is a quarter of it): longer survives longer stalls "
+                         "without overruns")
+                 .range(10, 2000)
+                 .unit("ms"),
+             Param::boolean(
+                 "resample", true,
+                 "let alsa-lib convert the rate when the device cannot capture at 'rate' "
+                 "(plug devices: default, plughw:..., pulse)")},
+        .topics = {beckon::writes<beckon_msg_AudioChunk>(
             "audio", "beckon/audio", beckon::Qos::sensor,
             "interleaved PCM16 chunks as captured; end_of_stream on the last before deactivate")}};
   }

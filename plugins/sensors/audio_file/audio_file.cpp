@@ -71,31 +71,40 @@ class AudioFile : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"audio.file",
-            beckon::Kind::sensor,
-            "1.0.0",
+    return {
+        .name = "audio.file",
+        .kind = beckon::Kind::sensor,
+        .version = "1.0.0",
+        .description =
             "Plays WAV or raw PCM files as a stream of audio chunks paced like a microphone: one "
             "file, a folder of .wav, or a labels file (.tsv); each file ends with end_of_stream.",
-            "Apache-2.0",
-            {Param::path("input", "", "a .wav/.raw/.pcm file, a folder of .wav files (sorted by name), or a "
-                                      "labels file (.tsv: relative/path<TAB>words); empty = use 'files'"),
+        .license = "Apache-2.0",
+        .params =
+            {Param::path("input", "",
+                         "a .wav/.raw/.pcm file, a folder of .wav files (sorted by name), or a "
+                         "labels file (.tsv: relative/path<TAB>words); empty = use 'files'"),
              Param::list("files", beckon::Json::array(),
-                         "files to play in order, when 'input' is empty (relative to the working directory)"),
+                         "files to play in order, when 'input' is empty (relative to the working "
+                         "directory)"),
              Param::integer("rate", 16000, "sample rate of the chunks; 0 = each file's own rate")
                  .range(0, audio::kMaxSampleRate)
                  .unit("Hz"),
-             Param::boolean("mono", false, "downmix to one channel (false: channels carried unchanged)"),
+             Param::boolean("mono", false,
+                            "downmix to one channel (false: channels carried unchanged)"),
              Param::real("chunk_ms", 20.0, "duration of one chunk").range(1, 1000).unit("ms"),
-             Param::boolean("realtime", true,
-                            "pace chunks at their duration on the host clock (false: back to back)"),
+             Param::boolean(
+                 "realtime", true,
+                 "pace chunks at their duration on the host clock (false: back to back)"),
              Param::real("gap", 0.5, "pause between two files").range(0, 60).unit("s"),
              Param::integer("raw_rate", 16000, "sample rate of .raw/.pcm files (s16le)")
                  .range(audio::kMinSampleRate, audio::kMaxSampleRate)
                  .unit("Hz"),
              Param::integer("raw_channels", 1, "channel count of .raw/.pcm files").range(1, 64),
-             Param::boolean("loop", false, "start again after the last file (input never finishes)")},
-            {beckon::writes<beckon_msg_AudioChunk>("audio", "beckon/audio", beckon::Qos::sensor,
-                                                   "interleaved PCM16 chunks; end_of_stream on each file's last")}};
+             Param::boolean("loop", false,
+                            "start again after the last file (input never finishes)")},
+        .topics = {beckon::writes<beckon_msg_AudioChunk>(
+            "audio", "beckon/audio", beckon::Qos::sensor,
+            "interleaved PCM16 chunks; end_of_stream on each file's last")}};
   }
 
   void on_configure() override {
@@ -117,7 +126,7 @@ class AudioFile : public beckon::Plugin {
     current_.reset();
     played_any_ = false;
     // Host timers only, so the replay clock plays the files identically on every run.
-    after(beckon::nanoseconds(0), [this] { play(); });
+    next_ = after(beckon::nanoseconds(0), [this] { play(); });
   }
 
   void on_cleanup() override {
@@ -220,9 +229,9 @@ class AudioFile : public beckon::Plugin {
     if (last) {
       log_debug("played ", p.track.utterance_id);
       current_.reset();
-      delay_ns += beckon::seconds(gap_s_).count();
+      delay_ns += beckon::to_nanoseconds(gap_s_).count();
     }
-    after(beckon::nanoseconds(delay_ns), [this] { play(); });
+    next_ = after(beckon::nanoseconds(delay_ns), [this] { play(); });
   }
 
   // Exact for any length (no overflow of frames * 1e9).
@@ -266,6 +275,7 @@ class AudioFile : public beckon::Plugin {
   std::optional<Playing> current_;
   std::uint64_t sequence_ = 0;  // chunks published since configure
   bool played_any_ = false;     // in this pass over the list
+  beckon::Timer next_;  // the next chunk, when it is due
 };
 
 BECKON_PLUGIN(AudioFile)

@@ -32,20 +32,24 @@ class ReplayFile : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"replay.file",
-            beckon::Kind::sensor,
-            "1.0.0",
+    return {
+        .name = "replay.file",
+        .kind = beckon::Kind::sensor,
+        .version = "1.0.0",
+        .description =
             "Plays a beckon recording (beckon record, beckon run --bus-log) back onto its topics, "
             "with the recorded timing, once or looped.",
-            "Apache-2.0",
-            {Param::path("file", "", "the recording (JSON lines); empty = play nothing"),
-             Param::list("topics", Json::array(), "recorded topics to play; empty = all"),
-             Param::map("remap", Json::object(), "recorded topic -> topic to publish it on"),
-             Param::boolean("realtime", true, "keep the recorded gaps (false: back to back)"),
-             Param::real("speed", 1.0, "playback speed: 2 = twice as fast").range(0.01, 100),
-             Param::boolean("restamp", true, "set header.stamp of each sample to the host time it is sent"),
-             Param::boolean("loop", false, "start again after the last sample (input never finishes)")},
-            {}};
+        .license = "Apache-2.0",
+        .params = {Param::path("file", "", "the recording (JSON lines); empty = play nothing"),
+                   Param::list("topics", Json::array(), "recorded topics to play; empty = all"),
+                   Param::map("remap", Json::object(), "recorded topic -> topic to publish it on"),
+                   Param::boolean("realtime", true, "keep the recorded gaps (false: back to back)"),
+                   Param::real("speed", 1.0, "playback speed: 2 = twice as fast").range(0.01, 100),
+                   Param::boolean("restamp", true,
+                                  "set header.stamp of each sample to the host time it is sent"),
+                   Param::boolean("loop", false,
+                                  "start again after the last sample (input never finishes)")},
+        .topics = {}};
   }
 
   void on_configure() override {
@@ -66,7 +70,7 @@ class ReplayFile : public beckon::Plugin {
     played_ = 0;
     if (file_.empty()) {
       log_warn("no file: nothing to play");
-      after(beckon::nanoseconds(0), [this] { input_finished(); });
+      next_ = after(beckon::nanoseconds(0), [this] { input_finished(); });
       return;
     }
     // Read the whole file once now, so a broken line is reported before anything is played.
@@ -80,7 +84,7 @@ class ReplayFile : public beckon::Plugin {
     if (samples == 0) log_warn(file_, " holds no samples");
     topic_info_ = check.topics();
     open();
-    after(beckon::nanoseconds(0), [this] { play(); });
+    next_ = after(beckon::nanoseconds(0), [this] { play(); });
   }
 
   void on_cleanup() override {
@@ -120,7 +124,7 @@ class ReplayFile : public beckon::Plugin {
     while (pending_) {
       const std::int64_t due = start_ns_ + static_cast<std::int64_t>(static_cast<double>(pending_->t_ns - first_t_) / speed_);
       if (realtime_ && due > now_ns()) {
-        after(beckon::nanoseconds(due - now_ns()), [this] { play(); });
+        next_ = after(beckon::nanoseconds(due - now_ns()), [this] { play(); });
         return;
       }
       publish(*pending_);
@@ -128,7 +132,7 @@ class ReplayFile : public beckon::Plugin {
     }
     if (loop_ && played_ > 0) {
       open();
-      after(beckon::nanoseconds(realtime_ ? 1'000'000 : 0), [this] { play(); });
+      next_ = after(beckon::nanoseconds(realtime_ ? 1'000'000 : 0), [this] { play(); });
       return;
     }
     log_info("played ", played_, " sample(s) from ", file_);
@@ -160,6 +164,7 @@ class ReplayFile : public beckon::Plugin {
   std::int64_t first_t_ = 0, start_ns_ = 0;
   std::map<std::string, dds_entity_t> writers_by_topic_;
   std::size_t played_ = 0;
+  beckon::Timer next_;  // the next sample (or the end), when it is due
 };
 
 }  // namespace

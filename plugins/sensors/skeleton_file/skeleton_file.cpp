@@ -42,28 +42,40 @@ class SkeletonFile : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"skeleton.file",
-            beckon::Kind::sensor,
-            "1.0.0",
-            "Replays skeleton clips as Skeleton frames: MSR Action3D files (aAA_sSS_eEE_skeleton3D.txt) "
+    return {
+        .name = "skeleton.file",
+        .kind = beckon::Kind::sensor,
+        .version = "1.0.0",
+        .description =
+            "Replays skeleton clips as Skeleton frames: MSR Action3D files "
+            "(aAA_sSS_eEE_skeleton3D.txt) "
             "or beckon recordings (.jsonl); one clip, a folder, or a labels file (.tsv).",
-            "Apache-2.0",
-            {Param::path("input", "", "a clip, a folder of clips (sorted by name), or a labels file "
-                                      "(.tsv: relative/path<TAB>label); empty = use 'files'"),
-             Param::list("files", beckon::Json::array(), "clips to play in order, when 'input' is empty"),
-             Param::real("fps", 15.0, "frame rate of MSR Action3D files (recordings keep their own timing)")
-                 .range(1, 200)
-                 .unit("Hz"),
-             Param::boolean("realtime", true, "pace frames on the host clock (false: back to back)"),
-             Param::real("gap", 1.0, "pause between clips; the last frame is held (sent on) meanwhile")
-                 .range(0, 60)
-                 .unit("s"),
-             Param::boolean("loop", false, "start again after the last clip (input never finishes)"),
-             Param::boolean("label_from_name", true, "MSR files: label = the action's name (high_arm_wave, ...)"),
-             Param::string("body_id", "body1", "ROS4HRI body id of the replayed person"),
-             Param::string("frame_id", "kinect", "header.frame_id of the frames")},
-            {beckon::writes<beckon_msg_Skeleton>("skeleton", "humans/bodies/skeleton", beckon::Qos::sensor,
-                                                 "one frame per sample; end_of_clip on each clip's last")}};
+        .license = "Apache-2.0",
+        .params = {Param::path("input", "",
+                               "a clip, a folder of clips (sorted by name), or a labels file "
+                               "(.tsv: relative/path<TAB>label); empty = use 'files'"),
+                   Param::list("files", beckon::Json::array(),
+                               "clips to play in order, when 'input' is empty"),
+                   Param::real(
+                       "fps", 15.0,
+                       "frame rate of MSR Action3D files (recordings keep their own timing)")
+                       .range(1, 200)
+                       .unit("Hz"),
+                   Param::boolean("realtime", true,
+                                  "pace frames on the host clock (false: back to back)"),
+                   Param::real("gap", 1.0,
+                               "pause between clips; the last frame is held (sent on) meanwhile")
+                       .range(0, 60)
+                       .unit("s"),
+                   Param::boolean("loop", false,
+                                  "start again after the last clip (input never finishes)"),
+                   Param::boolean("label_from_name", true,
+                                  "MSR files: label = the action's name (high_arm_wave, ...)"),
+                   Param::string("body_id", "body1", "ROS4HRI body id of the replayed person"),
+                   Param::string("frame_id", "kinect", "header.frame_id of the frames")},
+        .topics = {beckon::writes<beckon_msg_Skeleton>(
+            "skeleton", "humans/bodies/skeleton", beckon::Qos::sensor,
+            "one frame per sample; end_of_clip on each clip's last")}};
   }
 
   void on_configure() override {
@@ -93,7 +105,7 @@ class SkeletonFile : public beckon::Plugin {
     if (clips_.empty()) log_warn("no input and no files: nothing to play");
     next_clip_ = 0;
     frame_index_ = 0;
-    after(beckon::nanoseconds(0), [this] { start_clip(); });
+    next_ = after(beckon::nanoseconds(0), [this] { start_clip(); });
   }
 
   void on_cleanup() override {
@@ -197,11 +209,11 @@ class SkeletonFile : public beckon::Plugin {
     if (!last) {
       std::int64_t delay = 0;
       if (realtime_) delay = std::max<std::int64_t>(0, clip_start_ns_ + frames_[next_frame_].offset_ns - now_ns());
-      after(beckon::nanoseconds(delay), [this] { send_frame(); });
+      next_ = after(beckon::nanoseconds(delay), [this] { send_frame(); });
       return;
     }
     // Between clips the person stays in view: the last frame is held, outside any clip.
-    hold_until_ns_ = now_ns() + beckon::seconds(gap_s_).count();
+    hold_until_ns_ = now_ns() + beckon::to_nanoseconds(gap_s_).count();
     hold_frame_ = f.frame;
     hold();
   }
@@ -209,10 +221,10 @@ class SkeletonFile : public beckon::Plugin {
   void hold() {
     const std::int64_t period = static_cast<std::int64_t>(1e9 / fps_);
     if (gap_s_ <= 0 || now_ns() + period > hold_until_ns_) {
-      after(beckon::nanoseconds(std::max<std::int64_t>(0, hold_until_ns_ - now_ns())), [this] { start_clip(); });
+      next_ = after(beckon::nanoseconds(std::max<std::int64_t>(0, hold_until_ns_ - now_ns())), [this] { start_clip(); });
       return;
     }
-    after(beckon::nanoseconds(period), [this] {
+    next_ = after(beckon::nanoseconds(period), [this] {
       publish(hold_frame_, "", "", false);
       hold();
     });
@@ -243,6 +255,7 @@ class SkeletonFile : public beckon::Plugin {
   std::int64_t clip_start_ns_ = 0, hold_until_ns_ = 0;
   SkeletonFrame hold_frame_{};
   std::uint64_t frame_index_ = 0;
+  beckon::Timer next_;  // the next frame or clip, when it is due
 };
 
 }  // namespace

@@ -390,33 +390,40 @@ class SkeletonOpenNi2 : public beckon::Plugin {
   static beckon::TypeInfo info() {
     using beckon::Param;
     return {
-        "skeleton.openni2",
-        beckon::Kind::sensor,
-        "1.0.0",
-        "Live skeletons from an OpenNI2 depth camera (Kinect v1, Asus Xtion, PrimeSense) tracked by "
-        "NiTE2: one Skeleton per tracked person per depth frame, in the sensor frame (REP 103). "
-        "Loads libNiTE2.so and libOpenNI2 at run time.",
-        "Apache-2.0",
-        {Param::string("missing_device", "wait",
-                       "when NiTE2, OpenNI2 or the camera is missing: wait (log it once, retry "
-                       "every 'retry' seconds) or error (configure fails)")
-             .one_of({"wait", "error"}),
-         Param::real("retry", 2.0, "seconds between attempts to start tracking while waiting")
-             .range(0.1, 600)
-             .unit("s"),
-         Param::string("body_prefix", "nite", "ROS4HRI body id = this + NiTE's user id (nite3)"),
-         Param::string("frame_id", "openni2_depth", "header.frame_id: the sensor frame"),
-         Param::boolean("mirrored", false,
-                        "the depth stream NiTE2 tracks is mirrored, so NiTE's x points to the "
-                        "sensor's left (flips the sign of y)"),
-         Param::string("nite_library", "libNiTE2.so", "NiTE2's library: a name the loader finds, or a path")},
-        {beckon::writes<beckon_msg_Skeleton>("skeleton", "humans/bodies/skeleton", beckon::Qos::sensor,
-                                             "one frame per tracked body per depth frame (30 Hz)")}};
+        .name = "skeleton.openni2",
+        .kind = beckon::Kind::sensor,
+        .version = "1.0.0",
+        .description =
+            "Live skeletons from an OpenNI2 depth camera (Kinect v1, Asus Xtion, PrimeSense) "
+            "tracked by "
+            "NiTE2: one Skeleton per tracked person per depth frame, in the sensor frame (REP "
+            "103). "
+            "Loads libNiTE2.so and libOpenNI2 at run time.",
+        .license = "Apache-2.0",
+        .params =
+            {Param::string("missing_device", "wait",
+                           "when NiTE2, OpenNI2 or the camera is missing: wait (log it once, retry "
+                           "every 'retry' seconds) or error (configure fails)")
+                 .one_of({"wait", "error"}),
+             Param::real("retry", 2.0, "seconds between attempts to start tracking while waiting")
+                 .range(0.1, 600)
+                 .unit("s"),
+             Param::string("body_prefix", "nite",
+                           "ROS4HRI body id = this + NiTE's user id (nite3)"),
+             Param::string("frame_id", "openni2_depth", "header.frame_id: the sensor frame"),
+             Param::boolean("mirrored", false,
+                            "the depth stream NiTE2 tracks is mirrored, so NiTE's x points to the "
+                            "sensor's left (flips the sign of y)"),
+             Param::string("nite_library", "libNiTE2.so",
+                           "NiTE2's library: a name the loader finds, or a path")},
+        .topics = {beckon::writes<beckon_msg_Skeleton>(
+            "skeleton", "humans/bodies/skeleton", beckon::Qos::sensor,
+            "one frame per tracked body per depth frame (30 Hz)")}};
   }
 
   void on_configure() override {
     wait_ = param<std::string>("missing_device") == "wait";
-    retry_ = beckon::seconds(param<double>("retry"));
+    retry_ = beckon::to_nanoseconds(param<double>("retry"));
     body_prefix_ = param<std::string>("body_prefix");
     frame_id_ = param<std::string>("frame_id");
     settings_.mirrored = param<bool>("mirrored");
@@ -567,7 +574,7 @@ class SkeletonOpenNi2 : public beckon::Plugin {
 
   Settings settings_;
   bool wait_ = true;
-  beckon::nanoseconds retry_{beckon::seconds(2)};
+  beckon::nanoseconds retry_{beckon::to_nanoseconds(2)};
   std::string body_prefix_, frame_id_;
   beckon::Publisher<beckon_msg_Skeleton> out_;
   std::unique_ptr<Tracker> tracker_;      // configure to cleanup; the reader thread's while it runs

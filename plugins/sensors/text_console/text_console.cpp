@@ -94,21 +94,29 @@ class TextConsole : public beckon::Plugin {
 
   static beckon::TypeInfo info() {
     using beckon::Param;
-    return {"text.console",
-            beckon::Kind::sensor,
-            "1.0.0",
+    return {
+        .name = "text.console",
+        .kind = beckon::Kind::sensor,
+        .version = "1.0.0",
+        .description =
             "Typed commands as utterances: one per line from a file or stdin, and every sentence "
             "received on a ROS 2 std_msgs/String topic.",
-            "Apache-2.0",
-            {Param::path("file", "", "file of commands, one per line ('#' comments); empty = read stdin"),
-             Param::real("interval", 1.0, "time between two lines read from the file").range(0, 60).unit("s"),
-             Param::real("start_delay", 0.5, "time from configure to the first line of the file")
-                 .range(0, 60)
-                 .unit("s")},
-            {beckon::writes<beckon_msg_Utterance>("utterance", "beckon/utterance", beckon::Qos::command,
-                                                  "each typed or received sentence"),
-             beckon::reads<std_msgs_msg_dds__String_>("sentences", "rt/beckon/sentence", beckon::Qos::command,
-                                                      "sentences from other programs (ROS 2 std_msgs/String)")}};
+        .license = "Apache-2.0",
+        .params = {Param::path("file", "",
+                               "file of commands, one per line ('#' comments); empty = read stdin"),
+                   Param::real("interval", 1.0, "time between two lines read from the file")
+                       .range(0, 60)
+                       .unit("s"),
+                   Param::real("start_delay", 0.5,
+                               "time from configure to the first line of the file")
+                       .range(0, 60)
+                       .unit("s")},
+        .topics = {beckon::writes<beckon_msg_Utterance>("utterance", "beckon/utterance",
+                                                        beckon::Qos::command,
+                                                        "each typed or received sentence"),
+                   beckon::reads<std_msgs_msg_dds__String_>(
+                       "sentences", "rt/beckon/sentence", beckon::Qos::command,
+                       "sentences from other programs (ROS 2 std_msgs/String)")}};
   }
 
   void on_configure() override {
@@ -131,7 +139,7 @@ class TextConsole : public beckon::Plugin {
       file_lines_ = std::move(file.lines);
       interval_s_ = param<double>("interval");
       // Host timers only, so the replay clock plays the file the same way every run.
-      after(beckon::seconds(param<double>("start_delay") + file.leading_pause), [this] { play_next_line(); });
+      next_ = after(beckon::to_nanoseconds(param<double>("start_delay") + file.leading_pause), [this] { play_next_line(); });
     }
   }
 
@@ -161,9 +169,9 @@ class TextConsole : public beckon::Plugin {
       pause = file_lines_[next_line_++].pause_after;
     }
     if (next_line_ < file_lines_.size())
-      after(beckon::seconds(interval_s_ + pause), [this] { play_next_line(); });
+      next_ = after(beckon::to_nanoseconds(interval_s_ + pause), [this] { play_next_line(); });
     else if (pause > 0)  // a pause after the last line holds the end of input back
-      after(beckon::seconds(pause), [this] { input_finished(); });
+      next_ = after(beckon::to_nanoseconds(pause), [this] { input_finished(); });
     else
       input_finished();
   }
@@ -231,6 +239,7 @@ class TextConsole : public beckon::Plugin {
   bool stdin_ended_ = false;
   std::uint64_t activation_ = 0;  // lines posted by an earlier activation's reader are stale
   std::jthread stdin_reader_;      // last member: stopped and joined before the rest goes
+  beckon::Timer next_;  // the next line (or the end), when it is due
 };
 
 BECKON_PLUGIN(TextConsole)

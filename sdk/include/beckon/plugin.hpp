@@ -4,23 +4,31 @@
 //    public:
 //     using Plugin::Plugin;
 //     static beckon::TypeInfo info() {
-//       return {"sensor.hello", beckon::Kind::sensor, "1.0.0", "Says hello.", "Apache-2.0",
-//               {beckon::Param::real("period", 1.0, "seconds between greetings").range(0.01, 60)},
-//               {beckon::writes<std_msgs_msg_dds__String_>("out", "rt/hello", beckon::Qos::sensor)}};
+//       return {.name = "sensor.hello",
+//               .kind = beckon::Kind::sensor,
+//               .version = "1.0.0",
+//               .description = "Says hello.",
+//               .license = "Apache-2.0",
+//               .params = {beckon::Param::real("period", 1.0, "seconds between greetings").range(0.01, 60)},
+//               .topics = {beckon::writes<std_msgs_msg_dds__String_>("out", "rt/hello", beckon::Qos::sensor)}};
 //     }
 //     void on_configure() override {
 //       out_ = publisher<std_msgs_msg_dds__String_>("out");
-//       every(seconds(param<double>("period")), [this] { ... out_.publish(msg); });
+//       tick_ = every(beckon::to_nanoseconds(param<double>("period")), [this] { ... out_.publish(msg); });
 //     }
 //    private:
 //     beckon::Publisher<std_msgs_msg_dds__String_> out_;
+//     beckon::Timer tick_;  // the timer runs while this handle lives
 //   };
 //   BECKON_PLUGIN(Hello)
 //
 // Lifecycle hooks follow ROS 2: return normally to succeed, throw beckon::Refused to refuse a
 // transition (the instance stays where it was), throw anything else for an error (the host runs
 // error processing). Callbacks of one instance never run concurrently, so no locks are needed.
-// Readers, writers and timers are made in on_configure and released by the SDK on cleanup.
+// Readers, writers and timers are made in on_configure and released by the SDK on cleanup; a
+// timer also stops when its Timer handle goes. Samples with a NaN or infinite number are dropped
+// (and counted) before a reader's callback sees them, on every port that does not declare
+// allow_non_finite().
 #pragma once
 
 #include <algorithm>
@@ -48,7 +56,9 @@
 
 namespace beckon {
 
-inline constexpr const char* kSdkVersion = "1.0.0";
+// The plugin source API's version (semantic): 2 made timers RAII handles, checks every port's type
+// and NaN on every reading port.
+inline constexpr const char* kSdkVersion = "2.0.0";
 
 enum class Kind {
   sensor = BECKON_KIND_SENSOR,
@@ -141,6 +151,14 @@ struct Port {
   Qos qos;
   std::string default_topic;
   std::string description;
+  bool non_finite_allowed = false;
+
+  // A reading port whose samples may carry NaN or infinities on purpose ("unknown"): they reach
+  // the callback instead of being dropped.
+  Port& allow_non_finite() {
+    non_finite_allowed = true;
+    return *this;
+  }
 };
 
 template <class T>
@@ -204,10 +222,45 @@ struct Liveliness {
   bool left() const { return alive_change < 0 && not_alive_change <= 0; }
 };
 
-using TimerId = std::uint64_t;
 using std::chrono::milliseconds;
 using std::chrono::nanoseconds;
-inline nanoseconds seconds(double s) { return nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
+// A duration given in seconds (a parameter, say) as the nanoseconds timers take.
+inline nanoseconds to_nanoseconds(double seconds) { return nanoseconds(static_cast<std::int64_t>(seconds * 1e9)); }
+
+class Plugin;
+namespace detail {
+class LibraryRegistry;
+}
+
+// A timer of Plugin::every() or Plugin::after(): it stops when its handle goes, is assigned
+// another, or on cancel(). Move-only. A one-shot timer's handle is simply no longer pending
+// once the timer has fired; a handle may be cancelled or replaced inside its own callback.
+class [[nodiscard]] Timer {
+ public:
+  Timer() = default;
+  ~Timer() { cancel(); }
+  Timer(Timer&& other) noexcept : owner_(std::exchange(other.owner_, nullptr)), id_(std::exchange(other.id_, 0)) {}
+  Timer& operator=(Timer&& other) noexcept {
+    if (this != &other) {
+      cancel();
+      owner_ = std::exchange(other.owner_, nullptr);
+      id_ = std::exchange(other.id_, 0);
+    }
+    return *this;
+  }
+  Timer(const Timer&) = delete;
+  Timer& operator=(const Timer&) = delete;
+
+  inline void cancel();
+  // It will still fire: periodic until cancelled, one-shot until it has.
+  inline bool pending() const;
+
+ private:
+  friend class Plugin;
+  Timer(Plugin* owner, std::uint64_t id) : owner_(owner), id_(id) {}
+  Plugin* owner_ = nullptr;
+  std::uint64_t id_ = 0;
+};
 
 class Plugin {
  public:
@@ -289,8 +342,8 @@ class Plugin {
     return Publisher<T>(writer);
   }
 
-  // fn(const T&) runs for every valid sample while the instance is active. On command topics a
-  // sample with a NaN or infinite number is dropped and counted before fn sees it.
+  // fn(const T&) runs for every valid sample while the instance is active. A sample with a NaN or
+  // infinite number is dropped and counted before fn sees it, unless the port allows them.
   template <class T, class F>
   void subscribe(std::string_view port, F&& fn) {
     const dds_entity_t topic = make_topic<T>(port);
@@ -299,7 +352,7 @@ class Plugin {
     auto sub = std::make_unique<Subscription<T>>();
     sub->reader = reader;
     sub->port = std::string(port);
-    sub->check_finite = port_is_command(port);
+    sub->check_finite = !declared_port(port).non_finite_allowed;
     sub->host = &host_;
     sub->fn = std::forward<F>(fn);
     host_.add_reader(host_.ctx, reader, &Subscription<T>::on_readable, sub.get());
@@ -336,9 +389,9 @@ class Plugin {
   }
 
   // A writer whose topic and type are known only at run time (replaying a recording of any
-  // topics). QoS as the host gives declared ports of the class (reliable unless sensor, latched
-  // for state, commands expire after 1 s), optionally latched. Prefer publisher<T>(): a port
-  // that info() declares can be remapped in configs and is checked by `beckon check`.
+  // topics), with the QoS the host gives a port of qos_class on that topic (its defaults and the
+  // config's overrides), optionally latched. Prefer publisher<T>(): a port that info() declares
+  // can be remapped in configs and is checked by `beckon check`.
   dds_entity_t dynamic_writer(const TypeSupport& type, const std::string& topic_name, Qos qos_class,
                               bool latched = false) {
     const dds_entity_t topic = dds_create_topic(host_.participant, type.descriptor, topic_name.c_str(), nullptr, nullptr);
@@ -346,14 +399,9 @@ class Plugin {
       throw std::runtime_error("cannot create topic '" + topic_name + "' of type " + std::string(type.name) + ": " +
                                dds_strretcode(topic));
     topics_.push_back(topic);
-    dds_qos_t* q = dds_create_qos();
-    const bool reliable = qos_class != Qos::sensor;
-    dds_qset_reliability(q, reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
-    dds_qset_durability(q, latched || qos_class == Qos::state ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos_class == Qos::command ? 10 : qos_class == Qos::sensor ? 5 : 1);
-    if (qos_class == Qos::command) dds_qset_lifespan(q, DDS_SECS(1));
-    const dds_entity_t writer = dds_create_writer(host_.participant, topic, q, nullptr);
-    dds_delete_qos(q);
+    const auto* qos = static_cast<const dds_qos_t*>(
+        host_.qos_for_topic(host_.ctx, topic_name.c_str(), static_cast<int>(qos_class), latched ? 1 : 0));
+    const dds_entity_t writer = dds_create_writer(host_.participant, topic, qos, nullptr);
     if (writer < 0) throw std::runtime_error("cannot create a writer for topic '" + topic_name + "'");
     writers_.push_back(writer);
     return writer;
@@ -363,16 +411,10 @@ class Plugin {
   std::int64_t now_ns() const { return host_.now_ns(host_.ctx); }
   double now_s() const { return static_cast<double>(now_ns()) * 1e-9; }
 
-  TimerId every(nanoseconds period, std::function<void()> fn) { return add_timer(period, false, std::move(fn)); }
-  TimerId after(nanoseconds delay, std::function<void()> fn) { return add_timer(delay, true, std::move(fn)); }
-  void cancel(TimerId id) {
-    if (!timers_.count(id)) return;
-    host_.cancel_timer(host_.ctx, id);
-    if (id == firing_)
-      cancelled_while_firing_ = true;  // its function is running; Timer::fire erases it after
-    else
-      timers_.erase(id);
-  }
+  // fn every period (first after one period), or once after delay, on this instance's executor,
+  // under the host clock; while the returned handle lives (and at most until cleanup).
+  Timer every(nanoseconds period, std::function<void()> fn) { return Timer(this, add_timer(period, false, std::move(fn))); }
+  Timer after(nanoseconds delay, std::function<void()> fn) { return Timer(this, add_timer(delay, true, std::move(fn))); }
 
   // Run fn on this instance's executor; safe from any thread (e.g. a blocking stdin reader).
   void post(std::function<void()> fn) {
@@ -469,23 +511,26 @@ class Plugin {
     }
   };
 
-  struct Timer {
+  using TimerId = std::uint64_t;
+  friend class beckon::Timer;
+
+  struct TimerEntry {
     Plugin* owner = nullptr;
     TimerId id = 0;
     bool one_shot = false;
     std::function<void()> fn;
 
     static int fire(void* user, char* err, std::size_t errlen) {
-      auto* timer = static_cast<Timer*>(user);
+      auto* timer = static_cast<TimerEntry*>(user);
       Plugin& owner = *timer->owner;
       const TimerId id = timer->id;
       if (timer->one_shot) {
         // The host forgets a one-shot timer once it fires; so does the plugin, after the call.
-        std::unique_ptr<Timer> done = std::move(owner.timers_.at(id));
+        std::unique_ptr<TimerEntry> done = std::move(owner.timers_.at(id));
         owner.timers_.erase(id);
         return guarded([&] { done->fn(); }, "timer", err, errlen);
       }
-      // A periodic timer may cancel itself from its own callback: erase it only afterwards.
+      // A periodic timer may be cancelled from its own callback: erase it only afterwards.
       owner.firing_ = id;
       const int rc = guarded([&] { timer->fn(); }, "timer", err, errlen);
       owner.firing_ = 0;
@@ -529,26 +574,31 @@ class Plugin {
     return topic;
   }
 
+  // The port as info() declares it; a port used with another type than it declares is a
+  // programming error, caught at configure.
+  const Port& declared_port(std::string_view port) const {
+    if (declared_)
+      for (const Port& p : declared_->topics)
+        if (p.port == port) return p;
+    throw std::logic_error("port '" + std::string(port) + "' is not declared in info()");
+  }
   void check_port(std::string_view port, std::string_view type_name) const {
-    const char* topic_name = host_.topic_name(host_.ctx, std::string(port).c_str());
-    if (!topic_name) throw std::logic_error("port '" + std::string(port) + "' is not declared in info()");
-    (void)type_name;  // the host checked declared types against the config; DDS checks the rest
+    const Port& p = declared_port(port);
+    if (p.type_name != type_name)
+      throw std::logic_error("port '" + std::string(port) + "' is declared in info() with type " + p.type_name +
+                             ", not " + std::string(type_name));
   }
 
   const dds_qos_t* port_qos(std::string_view port) const {
     return static_cast<const dds_qos_t*>(host_.topic_qos(host_.ctx, std::string(port).c_str()));
   }
 
-  bool port_is_command(std::string_view port) const {
-    return host_.topic_class(host_.ctx, std::string(port).c_str()) == BECKON_QOS_COMMAND;
-  }
-
   TimerId add_timer(nanoseconds period, bool one_shot, std::function<void()> fn) {
-    auto timer = std::make_unique<Timer>();
+    auto timer = std::make_unique<TimerEntry>();
     timer->owner = this;
     timer->one_shot = one_shot;
     timer->fn = std::move(fn);
-    const TimerId id = host_.add_timer(host_.ctx, period.count(), one_shot ? 1 : 0, &Timer::fire, timer.get());
+    const TimerId id = host_.add_timer(host_.ctx, period.count(), one_shot ? 1 : 0, &TimerEntry::fire, timer.get());
     timer->id = id;
     timers_[id] = std::move(timer);
     return id;
@@ -590,18 +640,37 @@ class Plugin {
     host_.log(host_.ctx, level, s.str().c_str());
   }
 
+  friend class detail::LibraryRegistry;  // sets declared_
+
   const beckon_host_api& host_;
+  const TypeInfo* declared_ = nullptr;  // the type's info(), from its library's registry
   const std::string name_{host_.instance_name};
   std::vector<dds_entity_t> topics_;
   std::vector<dds_entity_t> writers_;
   std::vector<std::unique_ptr<SubscriptionBase>> subscriptions_;
   std::vector<std::unique_ptr<LivelinessWatch>> watches_;
-  std::map<TimerId, std::unique_ptr<Timer>> timers_;
+  void cancel_timer(TimerId id) {
+    if (!timers_.count(id)) return;
+    host_.cancel_timer(host_.ctx, id);
+    if (id == firing_)
+      cancelled_while_firing_ = true;  // its function is running; TimerEntry::fire erases it after
+    else
+      timers_.erase(id);
+  }
+
+  std::map<TimerId, std::unique_ptr<TimerEntry>> timers_;
   TimerId firing_ = 0;  // the periodic timer whose callback is running, if any
   bool cancelled_while_firing_ = false;
   std::mutex posted_mutex_;
   std::deque<std::function<void()>> posted_;
 };
+
+inline void Timer::cancel() {
+  if (owner_) owner_->cancel_timer(id_);
+  owner_ = nullptr;
+  id_ = 0;
+}
+inline bool Timer::pending() const { return owner_ && owner_->timers_.count(id_) > 0; }
 
 namespace detail {
 
@@ -653,9 +722,17 @@ class LibraryRegistry {
   };
 
   template <class P>
+  static const TypeInfo& info_of() {
+    static const TypeInfo info = P::info();
+    return info;
+  }
+
+  template <class P>
   static void* create(const beckon_host_api* host, char* err, std::size_t errlen) {
     try {
-      return std::make_unique<P>(*host).release();  // ownership passes to the host until destroy()
+      auto plugin = std::make_unique<P>(*host);
+      static_cast<Plugin&>(*plugin).declared_ = &info_of<P>();
+      return plugin.release();  // ownership passes to the host until destroy()
     } catch (const std::exception& e) {
       std::snprintf(err, errlen, "constructor threw: %s", e.what());
     } catch (...) {

@@ -21,7 +21,7 @@ extern "C" {
 
 #define BECKON_ABI_MAGIC 0x4E4B4342u /* "BCKN" in little-endian bytes */
 #define BECKON_ABI_MAJOR 1u
-#define BECKON_ABI_MINOR 0u
+#define BECKON_ABI_MINOR 1u /* 1: beckon_host_api.qos_for_topic */
 #define BECKON_ENTRY_SYMBOL "beckon_plugin_library"
 
 #if defined(_WIN32)
@@ -133,6 +133,12 @@ typedef struct beckon_host_api {
    * deployment down `linger` s after every sensor has said so, or after any other kind of
    * instance has (an "exit" command). */
   void (*input_finished)(void* ctx);
+
+  /* Since minor 1. QoS for a topic no port declares (a recording played back onto its topics),
+   * made as for a port of qos_class: the class's defaults with the config's overrides for that
+   * topic, for a writer; latched (nonzero) makes it transient-local. A dds_qos_t* the host owns
+   * until destroy(). */
+  const void* (*qos_for_topic)(void* ctx, const char* topic, int qos_class, int latched);
 } beckon_host_api;
 
 typedef enum beckon_transition {
