@@ -92,6 +92,25 @@ class PluginTest : public ::testing::Test {
     return std::make_unique<host::Runtime>(deployment(instances_yaml, clock, qos_yaml), options);
   }
 
+  // Config qos lines making these topics reliable and deep, so a test loses no sample.
+  static std::string lossless(std::initializer_list<std::string> topics) {
+    std::string yaml;
+    for (const std::string& t : topics) yaml += "  " + t + ": {reliability: reliable, depth: 1000}\n";
+    return yaml;
+  }
+
+  // A reliable keep-all reader on the runtime's participant, with a class's other settings.
+  template <class T>
+  static std::unique_ptr<TestReader<T>> lossless_reader(host::Runtime& rt, const std::string& topic,
+                                                        beckon_qos_class qos_class) {
+    const host::QosPtr q = host::make_qos(qos_class);
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+    auto reader = std::make_unique<TestReader<T>>(rt.participant(), topic, q.get());
+    EXPECT_TRUE(reader->ok()) << topic;
+    return reader;
+  }
+
   // Drives the runtime until pred holds (replay: the scheduler steps; realtime: time passes),
   // bounded by wall time.
   static bool spin_until(host::Runtime& rt, const std::function<bool()>& pred) {

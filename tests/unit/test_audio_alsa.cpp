@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "beckon/host/runtime.hpp"
-#include "test_util.hpp"
+#include "plugin_test.hpp"
 
 namespace beckon::test {
 namespace {
@@ -22,12 +22,6 @@ using SteadyClock = std::chrono::steady_clock;
 
 // alsa-lib's own configuration (its compiled-in ALSA_CONFIG_DIR on Debian and most distributions).
 const fs::path kSystemAlsaConf = "/usr/share/alsa/alsa.conf";
-
-bool alsa_installed() {
-  void* handle = dlopen("libasound.so.2", RTLD_LAZY | RTLD_LOCAL);
-  if (handle) dlclose(handle);
-  return handle != nullptr;
-}
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -50,7 +44,7 @@ std::int64_t wall_ns() {
       .count();
 }
 
-class AlsaPlugin : public ::testing::Test {
+class AlsaPlugin : public PluginTest {
  protected:
   // Set before this process first touches alsa-lib (it reads the variable when it loads its
   // configuration). The file includes the system's, so every usual device name still works.
@@ -79,12 +73,7 @@ class AlsaPlugin : public ::testing::Test {
   void SetUp() override {
     if (!fs::exists(kSystemAlsaConf))
       GTEST_SKIP() << kSystemAlsaConf << " is missing: alsa-lib knows no devices here";
-    if (!alsa_installed()) GTEST_SKIP() << "libasound.so.2 is not installed";
-    try {
-      registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / "libbeckon_audio_alsa.so");
-    } catch (const std::exception& e) {
-      FAIL() << "cannot load audio.alsa: " << e.what();
-    }
+    load_bundled("audio_alsa");
   }
   void TearDown() override {
     if (rt_) rt_->stop();
@@ -93,29 +82,8 @@ class AlsaPlugin : public ::testing::Test {
   // A realtime deployment of one audio.alsa instance; its chunks reach reader_ without loss
   // (reliable and deep on both sides, so sequence numbers can be checked one by one).
   void make(const std::string& params_yaml) {
-    const auto file =
-        dir_.write("d.yaml", "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) +
-                                 "\nclock: realtime\nqos:\n  " + topic_ +
-                                 ": {reliability: reliable, depth: 1000}\ninstances:\n"
-                                 "  - name: " +
-                                 instance_ +
-                                 "\n"
-                                 "    plugin: audio.alsa\n"
-                                 "    params: " +
-                                 params_yaml +
-                                 "\n"
-                                 "    remap: {audio: " +
-                                 topic_ + "}\n");
-    host::Runtime::Options o;
-    o.log_level = BECKON_LOG_ERROR;
-    o.publish_health = false;
-    rt_ = std::make_unique<host::Runtime>(host::load_deployment(file, registry_), o);
-    const host::QosPtr q = host::make_qos(BECKON_QOS_SENSOR);
-    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-    reader_ =
-        std::make_unique<TestReader<beckon_msg_AudioChunk>>(rt_->participant(), topic_, q.get());
-    ASSERT_TRUE(reader_->ok());
+    rt_ = runtime(instance(instance_, "audio.alsa", params_yaml, {{"audio", topic_}}), "realtime", lossless({topic_}));
+    reader_ = lossless_reader<beckon_msg_AudioChunk>(*rt_, topic_, BECKON_QOS_SENSOR);
   }
 
   // Everything received so far is appended to heard_.
@@ -136,16 +104,12 @@ class AlsaPlugin : public ::testing::Test {
   // configure error of a deployment that must not start
   std::string start_error(const std::string& params_yaml) {
     make(params_yaml);
-    EXPECT_FALSE(rt_->start()) << params_yaml << " started";
-    const std::string error = rt_->status().front().error;
-    rt_->stop();
+    const std::string error = PluginTest::start_error(*rt_);
     rt_.reset();
     return error;
   }
 
   static inline std::unique_ptr<TempDir> config_dir_;
-  host::Registry registry_;
-  TempDir dir_;
   const std::string instance_ = "mic_" + std::to_string(getpid());
   const std::string topic_ = unique_topic("audio");
   std::unique_ptr<host::Runtime> rt_;

@@ -27,7 +27,7 @@
 #include "beckon/audio/audio.hpp"
 #include "beckon/host/runtime.hpp"
 #include "doa.hpp"
-#include "test_util.hpp"
+#include "plugin_test.hpp"
 
 #ifndef BECKON_SHARED_DATA_DIR
 #error "BECKON_SHARED_DATA_DIR must be defined"
@@ -621,21 +621,6 @@ TEST(DoaSpeech, SpeechCommandsRecordingsAcrossAzimuthsAndSnrs) {
 
 // --- the plugin through the bus --------------------------------------------------------------
 
-// std::cerr into a string while it lives: the host logs warnings and errors there. Only under
-// the replay clock, where plugin code runs on the test's thread.
-class CaptureStderr {
- public:
-  CaptureStderr() : old_(std::cerr.rdbuf(text_.rdbuf())) {}
-  ~CaptureStderr() { std::cerr.rdbuf(old_); }
-  CaptureStderr(const CaptureStderr&) = delete;
-  CaptureStderr& operator=(const CaptureStderr&) = delete;
-  std::string text() const { return text_.str(); }
-
- private:
-  std::ostringstream text_;
-  std::streambuf* old_;
-};
-
 std::size_t occurrences(const std::string& text, const std::string& part) {
   std::size_t n = 0;
   for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
@@ -651,44 +636,24 @@ struct SeenDirection {
   std::int64_t stamp;
 };
 
-class AudioDirectionPlugin : public ::testing::Test {
+class AudioDirectionPlugin : public PluginTest {
  protected:
   void SetUp() override {
-    for (const char* lib : {"libbeckon_audio_file.so", "libbeckon_audio_direction.so"}) {
-      try {
-        registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / lib);
-      } catch (const std::exception& e) {
-        FAIL() << "cannot load " << lib << ": " << e.what();
-      }
-    }
+    load_bundled("audio_file");
+    load_bundled("audio_direction");
   }
 
   // audio.file (when file_params is not empty) -> audio.direction, both on process-unique
   // topics made reliable and deep, so not one chunk is lost under the replay clock.
   std::unique_ptr<host::Runtime> make(const std::string& file_params,
                                       const std::string& direction_params) {
-    std::string yaml = "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) +
-                       "\nclock: replay\nlinger: 0\nqos:\n  " + audio_topic_ +
-                       ": {reliability: reliable, depth: 1000}\n  " + direction_topic_ +
-                       ": {reliability: reliable, depth: 1000}\ninstances:\n";
+    std::string instances;
     if (!file_params.empty())
-      yaml += "  - name: mic_" + std::to_string(getpid()) +
-              "\n    plugin: audio.file\n    params: " + file_params +
-              "\n    remap: {audio: " + audio_topic_ + "}\n";
-    yaml += "  - name: " + instance_ +
-            "\n    plugin: audio.direction\n    params: " + direction_params +
-            "\n    remap: {audio: " + audio_topic_ + ", direction: " + direction_topic_ + "}\n";
-    host::Runtime::Options o;
-    o.log_level = BECKON_LOG_ERROR;
-    o.publish_health = false;
-    auto rt = std::make_unique<host::Runtime>(
-        host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
-    const host::QosPtr q = host::make_qos(BECKON_QOS_SENSOR);
-    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-    directions_ = std::make_unique<TestReader<beckon_msg_SoundDirection>>(
-        rt->participant(), direction_topic_, q.get());
-    EXPECT_TRUE(directions_->ok());
+      instances += instance("mic_" + std::to_string(getpid()), "audio.file", file_params, {{"audio", audio_topic_}});
+    instances += instance(instance_, "audio.direction", direction_params,
+                          {{"audio", audio_topic_}, {"direction", direction_topic_}});
+    auto rt = runtime(instances, "replay", lossless({audio_topic_, direction_topic_}));
+    directions_ = lossless_reader<beckon_msg_SoundDirection>(*rt, direction_topic_, BECKON_QOS_SENSOR);
     return rt;
   }
 
@@ -726,8 +691,6 @@ class AudioDirectionPlugin : public ::testing::Test {
     return dir_.write(name, wav_bytes(mix(at_mics, 40, 21), channels, kRate));
   }
 
-  host::Registry registry_;
-  TempDir dir_;
   const std::string instance_ = "direction_" + std::to_string(getpid());
   const std::string audio_topic_ = unique_topic("audio");
   const std::string direction_topic_ = unique_topic("sound_direction");

@@ -15,7 +15,7 @@
 
 #include "beckon/host/runtime.hpp"
 #include "integrator.hpp"
-#include "test_util.hpp"
+#include "plugin_test.hpp"
 
 #ifndef BECKON_BUILD_PLUGIN_DIR
 #error "BECKON_BUILD_PLUGIN_DIR must be defined"
@@ -689,34 +689,15 @@ struct SeenCommand {
   std::int64_t stamp;
 };
 
-class FusionPlugin : public ::testing::Test {
+class FusionPlugin : public PluginTest {
  protected:
-  void SetUp() override {
-    try {
-      registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / "libbeckon_fusion_integrator.so");
-    } catch (const std::exception& e) {
-      FAIL() << "cannot load fusion.integrator: " << e.what();
-    }
-  }
+  void SetUp() override { load_bundled("fusion_integrator"); }
 
   std::unique_ptr<host::Runtime> make(const std::string& params) {
-    const std::string yaml = "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) +
-                             "\nclock: replay\nlinger: 0\ninstances:\n  - name: " + instance_ +
-                             "\n    plugin: fusion.integrator\n    params: " + params +
-                             "\n    remap: {intent: " + intent_topic_ +
-                             ", gesture: " + gesture_topic_ + ", pointing: " + pointing_topic_ +
-                             ", direction: " + direction_topic_ + ", command: " + command_topic_ +
-                             "}\n";
-    host::Runtime::Options o;
-    o.log_level = BECKON_LOG_ERROR;
-    o.publish_health = false;
-    auto rt = std::make_unique<host::Runtime>(
-        host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
-    const host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
-    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-    commands_ =
-        std::make_unique<TestReader<beckon_msg_Intent>>(rt->participant(), command_topic_, q.get());
-    EXPECT_TRUE(commands_->ok());
+    auto rt = runtime(instance(instance_, "fusion.integrator", params,
+                               {{"intent", intent_topic_}, {"gesture", gesture_topic_}, {"pointing", pointing_topic_},
+                                {"direction", direction_topic_}, {"command", command_topic_}}));
+    commands_ = lossless_reader<beckon_msg_Intent>(*rt, command_topic_, BECKON_QOS_COMMAND);
     return rt;
   }
 
@@ -788,8 +769,6 @@ class FusionPlugin : public ::testing::Test {
     return {};
   }
 
-  host::Registry registry_;
-  TempDir dir_;
   const std::string instance_ = "fusion_" + std::to_string(getpid());
   const std::string intent_topic_ = unique_topic("intent");
   const std::string gesture_topic_ = unique_topic("gesture");

@@ -14,7 +14,7 @@
 #include "beckon/host/runtime.hpp"
 #include "beckon/skeleton/joints.hpp"
 #include "beckon/pointing/pointing.hpp"
-#include "test_util.hpp"
+#include "plugin_test.hpp"
 
 using namespace beckon;
 using namespace beckon::test;
@@ -613,41 +613,16 @@ struct SeenZones {
 
 }  // namespace
 
-class GesturePointingPlugin : public ::testing::Test {
+class GesturePointingPlugin : public PluginTest {
  protected:
-  void SetUp() override {
-    try {
-      registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / "libbeckon_gesture_pointing.so");
-    } catch (const std::exception& e) {
-      FAIL() << "cannot load the plugin: " << e.what();
-    }
-  }
+  void SetUp() override { load_bundled("gesture_pointing"); }
 
   std::unique_ptr<host::Runtime> make(const std::string& params) {
-    const std::string yaml =
-        "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) +
-        "\nclock: replay\nlinger: 0\nqos:\n  " + skeleton_topic_ +
-        ": {reliability: reliable, depth: 1000}\n  " + pointing_topic_ +
-        ": {reliability: reliable, depth: 1000}\n  " + zones_topic_ +
-        ": {reliability: reliable, depth: 1000}\ninstances:\n  - name: " + instance_ +
-        "\n    plugin: gesture.pointing\n    params: " + params +
-        "\n    remap: {skeleton: " + skeleton_topic_ + ", pointing: " + pointing_topic_ +
-        ", zones: " + zones_topic_ + "}\n";
-    host::Runtime::Options o;
-    o.log_level = BECKON_LOG_ERROR;
-    o.publish_health = false;
-    auto rt = std::make_unique<host::Runtime>(
-        host::load_deployment(dir_.write("d.yaml", yaml), registry_), o);
-    const host::QosPtr pq = host::make_qos(BECKON_QOS_COMMAND);
-    dds_qset_history(pq.get(), DDS_HISTORY_KEEP_ALL, 0);
-    pointings_ = std::make_unique<TestReader<beckon_msg_Pointing>>(rt->participant(),
-                                                                   pointing_topic_, pq.get());
-    const host::QosPtr zq = host::make_qos(BECKON_QOS_STATE);
-    dds_qset_history(zq.get(), DDS_HISTORY_KEEP_ALL, 0);
-    zones_ = std::make_unique<TestReader<beckon_msg_HandZones>>(rt->participant(), zones_topic_,
-                                                                zq.get());
-    EXPECT_TRUE(pointings_->ok());
-    EXPECT_TRUE(zones_->ok());
+    auto rt = runtime(instance(instance_, "gesture.pointing", params,
+                               {{"skeleton", skeleton_topic_}, {"pointing", pointing_topic_}, {"zones", zones_topic_}}),
+                      "replay", lossless({skeleton_topic_, pointing_topic_, zones_topic_}));
+    pointings_ = lossless_reader<beckon_msg_Pointing>(*rt, pointing_topic_, BECKON_QOS_COMMAND);
+    zones_ = lossless_reader<beckon_msg_HandZones>(*rt, zones_topic_, BECKON_QOS_STATE);
     return rt;
   }
 
@@ -674,8 +649,6 @@ class GesturePointingPlugin : public ::testing::Test {
     return {};
   }
 
-  host::Registry registry_;
-  TempDir dir_;
   const std::string instance_ = "pointing_" + std::to_string(getpid());
   const std::string skeleton_topic_ = unique_topic("skeleton");
   const std::string pointing_topic_ = unique_topic("pointing");

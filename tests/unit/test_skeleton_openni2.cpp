@@ -18,7 +18,7 @@
 
 #include "beckon/host/runtime.hpp"
 #include "beckon/skeleton/joints.hpp"
-#include "test_util.hpp"
+#include "plugin_test.hpp"
 
 #ifndef BECKON_FAKE_NITE2
 #error "BECKON_FAKE_NITE2 must name the stand-in library"
@@ -42,21 +42,6 @@ bool nite2_installed() {
   if (handle) dlclose(handle);
   return handle != nullptr;
 }
-
-// std::cerr into a string while it lives: the host logs warnings and errors there (under its log
-// mutex, so the plugin's thread may write while this lives; read it once the runtime stopped).
-class CaptureStderr {
- public:
-  CaptureStderr() : old_(std::cerr.rdbuf(text_.rdbuf())) {}
-  ~CaptureStderr() { std::cerr.rdbuf(old_); }
-  CaptureStderr(const CaptureStderr&) = delete;
-  CaptureStderr& operator=(const CaptureStderr&) = delete;
-  std::string text() const { return text_.str(); }
-
- private:
-  std::ostringstream text_;
-  std::streambuf* old_;
-};
 
 // The stand-in's controls and counters. Loaded into the global scope before the plugin, for the
 // whole process (it is never unloaded): the plugin links libOpenNI2, and symbols of the global
@@ -106,16 +91,12 @@ struct Seen {
   std::map<std::string, skeleton::JointValue> joints;
 };
 
-class SkeletonOpenNi2 : public ::testing::Test {
+class SkeletonOpenNi2 : public PluginTest {
  protected:
   void SetUp() override {
     ASSERT_TRUE(fake_.ok()) << BECKON_FAKE_NITE2 << ": " << dlerror();
     fake_.reset();
-    try {
-      registry_.add_library(fs::path(BECKON_BUILD_PLUGIN_DIR) / "libbeckon_skeleton_openni2.so");
-    } catch (const std::exception& e) {
-      FAIL() << "cannot load skeleton.openni2: " << e.what();
-    }
+    load_bundled("skeleton_openni2");
   }
   void TearDown() override {
     if (rt_) rt_->stop();
@@ -129,20 +110,9 @@ class SkeletonOpenNi2 : public ::testing::Test {
 
   // A realtime deployment of one skeleton.openni2; its Skeletons reach reader_ without loss.
   void make(const std::string& params_yaml) {
-    const auto file = dir_.write(
-        "d.yaml", "beckon: 1\ndomain: " + std::to_string(BECKON_TEST_DOMAIN) + "\nclock: realtime\nqos:\n  " +
-                      topic_ + ": {reliability: reliable, depth: 1000}\ninstances:\n  - name: " + instance_ +
-                      "\n    plugin: skeleton.openni2\n    params: " + params_yaml + "\n    remap: {skeleton: " +
-                      topic_ + "}\n");
-    host::Runtime::Options o;
-    o.log_level = BECKON_LOG_ERROR;
-    o.publish_health = false;
-    rt_ = std::make_unique<host::Runtime>(host::load_deployment(file, registry_), o);
-    const host::QosPtr q = host::make_qos(BECKON_QOS_SENSOR);
-    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-    reader_ = std::make_unique<TestReader<beckon_msg_Skeleton>>(rt_->participant(), topic_, q.get());
-    ASSERT_TRUE(reader_->ok());
+    rt_ = runtime(instance(instance_, "skeleton.openni2", params_yaml, {{"skeleton", topic_}}), "realtime",
+                  lossless({topic_}));
+    reader_ = lossless_reader<beckon_msg_Skeleton>(*rt_, topic_, BECKON_QOS_SENSOR);
   }
 
   void drain() {
@@ -167,9 +137,7 @@ class SkeletonOpenNi2 : public ::testing::Test {
   // The configure error of a deployment that must not start.
   std::string start_error(const std::string& params_yaml) {
     make(params_yaml);
-    EXPECT_FALSE(rt_->start()) << params_yaml << " started";
-    const std::string error = rt_->status().front().error;
-    rt_->stop();
+    const std::string error = PluginTest::start_error(*rt_);
     rt_.reset();
     return error;
   }
@@ -177,8 +145,6 @@ class SkeletonOpenNi2 : public ::testing::Test {
   host::InstanceStatus status() const { return rt_->status().front(); }
 
   Fake fake_;
-  host::Registry registry_;
-  TempDir dir_;
   const std::string instance_ = "kinect_" + std::to_string(getpid());
   const std::string topic_ = unique_topic("skeleton");
   std::unique_ptr<host::Runtime> rt_;
