@@ -73,3 +73,10 @@ if(TARGET beckon_audio)
   target_compile_options(resample_bench PRIVATE ${BECKON_WARNINGS})
   set_target_properties(resample_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()
+
+# JSGF matching: the large and the ambiguous grammar of the unit tests, next to an everyday
+# command: `build/bench/grammar_bench`.
+add_executable(grammar_bench grammar_bench.cpp)
+target_link_libraries(grammar_bench PRIVATE beckon::grammar benchmark::benchmark)
+target_compile_options(grammar_bench PRIVATE ${BECKON_WARNINGS})
+set_target_properties(grammar_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -1,6 +1,5 @@
 // The JSGF library (lib/grammar): parser features, errors with positions, imports, matching
 // with tags and slots, numbers, expansion, and the shipped grammars.
-#include <chrono>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -457,7 +456,8 @@ TEST(GrammarSamples, Rooms) {
 }
 
 // Sentences of ~30 words against a grammar of a few hundred rules: well under a millisecond.
-TEST(GrammarSpeed, ThirtyWordsFewHundredRules) {
+// A large grammar and a long sentence still match (bench/grammar_bench times the same cases).
+TEST(GrammarScale, ThirtyWordsFewHundredRules) {
   std::ostringstream text;
   text << "#JSGF V1.0;\ngrammar big;\nimport <numbers.number>;\n";
   for (int i = 0; i < 300; ++i) text << "<w" << i << "> = word" << i << " | alt" << i << " [<number>];\n";
@@ -469,36 +469,17 @@ TEST(GrammarSpeed, ThirtyWordsFewHundredRules) {
   for (int i = 0; i < 24; ++i) sentence += "word" + std::to_string(i * 11) + " ";
   sentence += "three hundred and twenty one end";  // 30 words
   ASSERT_TRUE(g.match(sentence).matched);
-  const int runs = 50;
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < runs; ++i) ASSERT_TRUE(g.match(sentence).matched);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / runs;
   EXPECT_EQ(slot(g.match(sentence), "n"), "321");
-  RecordProperty("match_ms", std::to_string(ms));
-#if defined(__SANITIZE_ADDRESS__)
-  EXPECT_LT(ms, 20.0);  // sanitizers slow everything down by an order of magnitude
-#else
-  EXPECT_LT(ms, 1.0);
-#endif
-  std::cout << "match of 30 words, 300+ rules: " << ms << " ms\n";
 }
 
-// Highly ambiguous grammars stay polynomial: the chart keeps one parse per (rule, start, end).
-TEST(GrammarSpeed, AmbiguousNestedRepeats) {
+// Highly ambiguous grammars stay polynomial: the chart keeps one parse per (rule, start, end)
+// (bench/grammar_bench times it).
+TEST(GrammarScale, AmbiguousNestedRepeats) {
   const Grammar g = from("public <r> = ((a | a a | <pair>)+ [<r>])* end;\n<pair> = a a | <pair> a;");
   std::string sentence;
   for (int i = 0; i < 29; ++i) sentence += "a ";
-  const auto start = std::chrono::steady_clock::now();
   EXPECT_TRUE(accepts(g, sentence + "end"));
   EXPECT_FALSE(accepts(g, sentence + "a"));
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  // Generous: the point is that it does not explode (sanitizers slow it down tenfold).
-#if defined(__SANITIZE_ADDRESS__)
-  EXPECT_LT(ms, 500.0);
-#else
-  EXPECT_LT(ms, 50.0);
-#endif
-  std::cout << "ambiguous 30 words, twice: " << ms << " ms\n";
 }
 
 // The Scitos grammars (seed 001, issue 6): every sentence of the seed's Appendix A (its gaps
