@@ -6,6 +6,14 @@ cd "$(dirname "$0")/.."
 bash tools/setup.sh
 export CYCLONEDDS_URI=file://$PWD/tools/cyclonedds-loopback.xml
 
+# The layer rule (docs/architecture.md): no #include crosses a layer the wrong way. The checker
+# is the team's, beside the repository; a clone without it says so and goes on.
+if [ -f ../shared/tools/check-layers ]; then
+  python3 ../shared/tools/check-layers .
+else
+  echo "check-layers: ../shared/tools/check-layers is not beside this clone; layer check skipped"
+fi
+
 bash tools/build.sh
 ctest --test-dir build --output-on-failure -j2
 

@@ -1,6 +1,5 @@
 # Integration tests: the beckon CLI as users run it, in separate processes, over DDS on loopback.
-# Every test is its own ctest entry (labelled `integration`; the per-plugin conformance checks
-# also `conformance`), gets BECKON_TEST_ENV and uses its own DDS domain, so `ctest -j` is safe.
+# Every test gets BECKON_TEST_ENV and uses its own DDS domain, so `ctest -j` is safe.
 
 add_executable(beckon_integration_tests
   support/process.cpp
@@ -53,74 +52,21 @@ foreach(t ${BECKON_BUNDLED_PLUGIN_TARGETS})
 endforeach()
 list(JOIN bundled_files ":" bundled_path)
 
-# One ctest per GoogleTest case: name, timeout (s), extra labels.
-function(beckon_integration_test name timeout)
-  add_test(NAME integration.${name} COMMAND beckon_integration_tests --gtest_filter=${name})
-  set_tests_properties(integration.${name} PROPERTIES
-    ENVIRONMENT "${BECKON_TEST_ENV};BECKON_ITEST_BUNDLED_LIBS=${bundled_path}"
-    LABELS "integration;${ARGN}"
-    # A misspelt name matches no test, and gtest would call that a pass.
-    FAIL_REGULAR_EXPRESSION "0 tests from 0 test suites ran"
-    TIMEOUT ${timeout})
-endfunction()
+# Every GoogleTest case is its own ctest entry, integration.Suite.Case (found by
+# gtest_discover_tests: a new TEST needs no line here). Three groups by what they need: the
+# speech ones decode with pocketsphinx (label speech, long timeouts: the shared-recordings
+# scenario takes minutes), the whole conformance sweep (label conformance), and the rest.
+set(integration_env "${BECKON_TEST_ENV};BECKON_ITEST_BUNDLED_LIBS=${bundled_path}")
+set(speech_cases "EvalSpeech.ScoresRecordingsAndNamesEveryBadFile:SpeechDeployment.*:TurtleBotSim.*:Scenarios.*:Scitos.TheSpokenAndTypedDemoSessionRuns")
+set(conformance_cases "Conformance.EveryBundledLibraryAndListedTypePasses")
+beckon_discover(beckon_integration_tests LIST integration_speech PREFIX integration FILTER "${speech_cases}"
+  TIMEOUT 900 LABELS integration speech ENVIRONMENT ${integration_env})
+beckon_discover(beckon_integration_tests LIST integration_conformance PREFIX integration FILTER "${conformance_cases}"
+  TIMEOUT 300 LABELS integration conformance ENVIRONMENT ${integration_env})
+beckon_discover(beckon_integration_tests LIST integration_other PREFIX integration
+  FILTER "-${speech_cases}:${conformance_cases}" TIMEOUT 300 LABELS integration ENVIRONMENT ${integration_env})
 
-# `beckon eval speech` (decodes with pocketsphinx; the noise file is ten minutes long)
-beckon_integration_test(EvalSpeech.ScoresRecordingsAndNamesEveryBadFile 300 speech)
-beckon_integration_test(EvalSpeech.BadArgumentsExitTwoWithTheReason 60)
-beckon_integration_test(SpeechDeployment.ASpokenCommandDrivesTheRobot 150 speech)
-beckon_integration_test(TurtleBotSim.ASpokenCommandAloneIsExecutedAfterTheWindow 200 speech)
-beckon_integration_test(Scenarios.TableOneCasesAllPass 300 speech)
-beckon_integration_test(Scenarios.AWrongExpectationFailsAndABrokenFileIsNamed 150 speech)
-beckon_integration_test(Scenarios.TheRepositoryMadeDemoSessionPassesAndDrawsItsPath 250 speech)
-beckon_integration_test(Scenarios.GeneratedFromTheSharedRecordingsForOneSubject 700 speech)
-
-# gestures: train, eval, skeleton.file -> gesture.dtw, record and replay
-beckon_integration_test(Gestures.TrainInfoAndEvalOnTrainTestFolders 60)
-beckon_integration_test(Gestures.ReplayedClipsAreRecognisedWholeAndByTheRestingPose 120)
-beckon_integration_test(Gestures.AStrangerMovementIsRejectedByDistance 60)
-beckon_integration_test(Gestures.BadClipsAreNamedAndATenMinuteClipIsRejected 300)
-beckon_integration_test(Gestures.TrainRefusesBadInputWithExitTwo 60)
-beckon_integration_test(Record.RecordedSkeletonsReplayAndTrain 150)
-beckon_integration_test(GesturesShared.HeldOutSubjectThroughTheDeployment 300)
-
-# 1. validate and run of bad configs
-beckon_integration_test(Validate.BadConfigReportsEveryErrorWithPosition 30)
-beckon_integration_test(Validate.MissingFileAndYamlSyntaxError 30)
-beckon_integration_test(Validate.GoodConfigsExitZero 30)
-beckon_integration_test(Validate.PluginParameterErrors 30)
-beckon_integration_test(Run.BadConfigStartsNothing 60)
-beckon_integration_test(Run.BadArgumentsExitTwo 30)
-beckon_integration_test(Cli.EveryCommandsHelpExitsZeroWithItsUsage 60)
-beckon_integration_test(Cli.UnknownOptionsAndBadValuesExitTwoNamingThem 60)
-beckon_integration_test(Cli.AVerbIsAProgramFoundOnThePath 30)
-beckon_integration_test(Play.ARecordingPlaysBackOntoItsTopicsWithItsGaps 90)
-beckon_integration_test(Registry.ADeploymentLoadsOnlyThePluginsItNames 60)
-# 2. plugins and inspect
-beckon_integration_test(Plugins.ListsBundledTypes 30)
-beckon_integration_test(Plugins.JsonParsesAndAgreesWithTable 30)
-beckon_integration_test(Inspect.DiffdriveShowsParametersAndTopics 30)
-beckon_integration_test(Inspect.ConsoleShowsDefaultsRangesUnits 30)
-beckon_integration_test(Inspect.UnknownTypeSuggestsNearest 30)
-# 3. echo and pub
-beckon_integration_test(Pub.BadJsonAndUnknownFieldsExitTwo 60)
-beckon_integration_test(Bus.EchoPubRoundTripWithType 60)
-beckon_integration_test(Bus.EchoPubRoundTripTypeFromDomain 60)
-beckon_integration_test(Bus.EchoTimesOutWithExitOne 60)
-# 4. replay determinism
-beckon_integration_test(Replay.DemoBusLogIsByteIdentical 180)
-beckon_integration_test(Replay.DifferentCommandsGiveDifferentLog 180)
-# 5. two processes; streamed Twist
-beckon_integration_test(Bus.TwoProcessesCommandsMoveTheRobot 120)
-beckon_integration_test(Bus.CmdVelTwistDrivesAndWatchdogStops 90)
-# 6. signals
-beckon_integration_test(Signals.SigtermStopsRobotAndExitsZero 90)
-beckon_integration_test(Signals.SigintStopsRobotAndExitsZero 90)
-# 7. ROS 2 String input
-beckon_integration_test(Bus.RosStringSentenceBecomesIntent 120)
-# 8. conformance: every bundled library (found automatically) ...
-beckon_integration_test(Conformance.EveryBundledLibraryAndListedTypePasses 300 conformance)
-beckon_integration_test(Conformance.CheckRejectsNonPlugins 30)
-# ... and each bundled type by name, the way a user certifies an installed plugin.
+# The conformance kit: every bundled type by name, the way a user certifies an installed plugin.
 foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim backend.turtlebot output.espeak audio.direction skeleton.file replay.file gesture.dtw gesture.pointing skeleton.openni2 fusion.integrator
     fusion.interpreter backend.scitos backend.navigation_sim)
   add_test(NAME conformance.${type} COMMAND beckon check ${type})
@@ -128,33 +74,20 @@ foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar s
     ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)
 endforeach()
 
-# 9. the out-of-tree example against a clean install prefix
+# The out-of-tree example against a clean install prefix
 add_test(NAME integration.install.third_party_example
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_example.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration.install.third_party_example PROPERTIES
   ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration" TIMEOUT 300
   # It installs the whole build tree, so it must see it complete; it also uses both cores.
   PROCESSORS 2)
-# 9b. the minimal build (every optional library OFF) builds and runs the demo
+# The minimal build (every optional library OFF) builds and runs the demo
 add_test(NAME build.minimal
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/build/minimal_build.sh ${CMAKE_COMMAND} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/minimal)
 set_tests_properties(build.minimal PROPERTIES LABELS "build" TIMEOUT 1500 PROCESSORS 2)
-# 6. beckon grammar (no bus)
-beckon_integration_test(Grammar.ParsePrintsOneJsonObjectAndExitCodes 30)
-beckon_integration_test(Grammar.BadInputExitsTwoWithPositions 30)
-beckon_integration_test(Grammar.ExpandAndHelp 60)
-# 10. backend.turtlebot against a ROS 2 peer in C (tests/interop: Cyclone DDS C API and ROS 2 IDL only)
+# backend.turtlebot and backend.scitos against ROS 2 peers in C (tests/interop: Cyclone DDS C API
+# and ROS 2 IDL only).
 add_subdirectory(${PROJECT_SOURCE_DIR}/tests/interop ${CMAKE_CURRENT_BINARY_DIR}/interop)
 add_dependencies(beckon_integration_tests ros2_peer scitos_peer)
 target_compile_definitions(beckon_integration_tests PRIVATE BECKON_ROS2_PEER="$<TARGET_FILE:ros2_peer>"
   BECKON_SCITOS_PEER="$<TARGET_FILE:scitos_peer>")
-beckon_integration_test(TurtleBotInterop.DrivesARos2PeerClosedOnItsOdometryAndStopsIt 120)
-# 11. the Scitos G5 deployment (issue 6), typed sessions under the replay clock, judged from the bus log
-beckon_integration_test(Scitos.ScriptedSessionGivesTheRightRobotCommandsAndReplies 240)
-beckon_integration_test(Scitos.BadCommandsAreRefusedAloudAndNothingMoves 120)
-beckon_integration_test(Scitos.TheBumperLatchesTheStopUntilAReset 120)
-beckon_integration_test(Scitos.CorruptRoomsFileAndMissingMapAreRefused 120)
-beckon_integration_test(Scitos.TheBackendDropsMotionWhileStoppedAndKeepsEveryCommandWithinLimits 120)
-beckon_integration_test(Scitos.TheSpokenAndTypedDemoSessionRuns 240 speech)
-beckon_integration_test(Scitos.ABadDirectiveInACommandFileNamesTheLine 60)
-beckon_integration_test(ScitosInterop.ARos2PeerGetsGoalsTheHeadAndTheLatchedStop 120)

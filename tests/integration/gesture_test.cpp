@@ -270,7 +270,7 @@ TEST(Record, RecordedSkeletonsReplayAndTrain) {
                                                    "\nlinger: 0.5\ninstances:\n  - name: cam\n    plugin: "
                                                    "skeleton.file\n    params: {input: " + clip.string() +
                                                    ", fps: 30}\n");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // discovery
+  ASSERT_TRUE(wait_for_reader("humans/bodies/skeleton", kDomainRecord, dir)) << record.describe();
   const RunResult source = beckon({"run", live.string()}, dir, 60);
   ASSERT_EQ(source.exit.code, 0) << source.description;
   const auto recorded = record.wait(30);

@@ -1,6 +1,5 @@
 # Tests of the libraries in lib/: no plugins, no DDS entities, fast. Every TEST is its own ctest
 # entry (gtest_discover_tests), labelled unit, fast and lib.
-include(GoogleTest)
 
 # beckon_lib_test(NAME SOURCES src... LIBRARIES lib...)
 function(beckon_lib_test name)
@@ -12,8 +11,7 @@ function(beckon_lib_test name)
     BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." PROPERTIES LABELS "unit;fast;lib" TIMEOUT 60
-    DISCOVERY_TIMEOUT 30)
+  beckon_discover(${name} LIST ${name}_tests LABELS unit fast lib TIMEOUT 60)
 endfunction()
 
 beckon_lib_test(lib_geometry SOURCES test_geometry.cpp LIBRARIES beckon::geometry beckon::nav)

@@ -1,21 +1,32 @@
 # Unit tests: the host library and SDK in-process, with the test plugins from tests/plugins.
-# One binary per area; each gets its own DDS domain so binaries run in parallel without hearing
-# each other (topic names carry the process id as well).
-set(BECKON_UNIT_TESTS)
+# One binary per area; every TEST in it is its own ctest entry (gtest_discover_tests), so a new
+# TEST cannot silently never run. Each binary gets its own DDS domain, and its tests hold that
+# domain's lock, so binaries run in parallel without hearing each other (topic names carry the
+# process id as well). All are labelled unit and fast (the edit-compile-test loop:
+# `ctest -L fast`, well under 2 minutes); a few cases are evaluations instead (label eval).
 
+# beckon_unit_test(name domain sources... [TIMEOUT s] [LABELS l...] [EVAL pattern]): a test of
+# the host or of plugins on the bus, linked with the host library.
 function(beckon_unit_test name domain)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;EVAL" "LABELS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE beckon_host beckon::files GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS} Threads::Threads)
   target_compile_options(${name} PRIVATE ${BECKON_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}"
     BECKON_BUILD_PLUGIN_DIR="${BECKON_PLUGIN_OUTPUT_DIR}"
     BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     BECKON_TEST_DOMAIN=${domain})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   add_dependencies(${name} ${BECKON_TEST_PLUGINS})
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${BECKON_TEST_ENV}" TIMEOUT 120 LABELS unit)
+  if(ARG_EVAL)
+    beckon_discover(${name} LIST ${name}_eval FILTER "${ARG_EVAL}" TIMEOUT 300 DOMAIN ${domain} LABELS eval
+      ENVIRONMENT ${BECKON_TEST_ENV})
+    set(ARG_EVAL "-${ARG_EVAL}")
+  endif()
+  beckon_discover(${name} LIST ${name}_tests FILTER "${ARG_EVAL}" TIMEOUT "${ARG_TIMEOUT}" DOMAIN ${domain}
+    LABELS unit fast ${ARG_LABELS} ENVIRONMENT ${BECKON_TEST_ENV})
 endfunction()
 
 # Tests of a library below the bus (no plugins, no DDS entities): one executable from one source,
@@ -30,8 +41,7 @@ function(beckon_library_test name source)
     BECKON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BECKON_TEST_PLUGIN_DIR="${BECKON_TEST_PLUGIN_DIR}"
     BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 120 LABELS unit)
+  beckon_discover(${name} LIST ${name}_tests LABELS unit fast)
 endfunction()
 
 
@@ -46,8 +56,7 @@ beckon_unit_test(unit_concurrency 155 test_concurrency.cpp)
 beckon_unit_test(unit_audio 156 test_audio.cpp)
 target_link_libraries(unit_audio PRIVATE beckon_audio beckon_dep::sndfile)
 add_dependencies(unit_audio audio_file)
-# The team's shared corpora live next to the repository (../shared); the test skips without them.
-target_compile_definitions(unit_audio PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+# The team's shared corpora live next to the repository (../shared); the tests skip without them.
 beckon_unit_test(unit_grammar 160 test_grammar.cpp)
 target_link_libraries(unit_grammar PRIVATE beckon_grammar)
 beckon_unit_test(unit_intent_grammar 161 test_intent_grammar.cpp)
@@ -58,26 +67,19 @@ target_link_libraries(unit_espeak PRIVATE beckon_audio beckon_dep::espeak)
 add_dependencies(unit_espeak espeak_output)
 # audio.direction: its DSP library directly, and the plugin fed by audio.file; speech from the
 # espeak-ng program, and the shared corpora's recordings when present (skipped without them).
-beckon_unit_test(unit_audio_direction 165 test_audio_direction.cpp)
+# The DoaSpeech cases are an evaluation (minutes of audio at four SNRs, ~2.5 min under ASan on a
+# slow machine): labelled eval, so the sanitizer run and the fast loop keep to the unit cases.
+beckon_unit_test(unit_audio_direction 165 test_audio_direction.cpp EVAL "DoaSpeech.*")
 target_link_libraries(unit_audio_direction PRIVATE audio_direction_dsp beckon_audio)
 add_dependencies(unit_audio_direction audio_direction audio_file)
-target_compile_definitions(unit_audio_direction PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-# The DoaSpeech cases are an evaluation (minutes of audio at four SNRs, ~2.5 min under ASan on a
-# slow machine): their own ctest entry, labelled eval, so the sanitizer run keeps to the unit cases.
-set_tests_properties(unit_audio_direction PROPERTIES TIMEOUT 120 LABELS unit)
-set_property(TEST unit_audio_direction APPEND PROPERTY ENVIRONMENT "GTEST_FILTER=-DoaSpeech.*")
-add_test(NAME eval_audio_direction COMMAND unit_audio_direction --gtest_filter=DoaSpeech.*)
-set_tests_properties(eval_audio_direction PROPERTIES ENVIRONMENT "${BECKON_TEST_ENV}" TIMEOUT 300 LABELS eval)
 # audio.alsa: real capture from alsa-lib's null PCM and devices built on it (no sound card needed).
 beckon_unit_test(unit_audio_alsa 166 test_audio_alsa.cpp)
 add_dependencies(unit_audio_alsa audio_alsa)
 # speech.pocketsphinx: its endpointer/recogniser library directly, and the plugin on the bus.
-beckon_unit_test(unit_speech 167 test_speech.cpp)
+# Also in the ASan+UBSan run (31 s there, no findings when added).
+beckon_unit_test(unit_speech 167 test_speech.cpp TIMEOUT 300 LABELS speech)
 target_link_libraries(unit_speech PRIVATE beckon::speech beckon::grammar beckon::audio)
 add_dependencies(unit_speech audio_file speech_pocketsphinx audio_direction intent_grammar)
-target_compile_definitions(unit_speech PRIVATE BECKON_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-# Also in the ASan+UBSan run (31 s there, no findings when added).
-set_tests_properties(unit_speech PROPERTIES TIMEOUT 300 LABELS "unit;speech")
 # DTW library of gesture.dtw (no DDS).
 beckon_library_test(unit_dtw test_dtw.cpp beckon::gesture)
 # MSR Action3D reading, gesture features and recognition on the shared clips (no DDS).

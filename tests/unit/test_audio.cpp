@@ -534,12 +534,13 @@ TEST_F(AudioFilePlugin, RealtimeChunksArePacedAtTheirDuration) {
   const auto elapsed = std::chrono::steady_clock::now() - started;
   ASSERT_EQ(heard.size(), 10u);
   EXPECT_TRUE(heard.back().end);
-  // Nine chunk periods from the first chunk to the last: 180 ms, not a burst (generous upper
-  // bound for a loaded machine).
+  // Nine chunk periods from the first chunk to the last: 180 ms, not a burst. As ratios to that
+  // duration: never faster; the upper bound is generous for a loaded machine.
   const double spread_ms = static_cast<double>(heard.back().stamp - heard.front().stamp) / 1e6;
-  EXPECT_GE(spread_ms, 170.0);
-  EXPECT_LE(spread_ms, 1000.0);
-  EXPECT_GE(elapsed, std::chrono::milliseconds(170));
+  EXPECT_GE(spread_ms / 180.0, 0.94) << spread_ms << " ms";
+  EXPECT_LE(spread_ms / 180.0, 5.5) << spread_ms << " ms";
+  const std::chrono::duration<double, std::milli> elapsed_ms = elapsed;
+  EXPECT_GE(elapsed_ms.count() / 180.0, 0.94) << elapsed_ms.count() << " ms";
   rt->stop();
 }
 

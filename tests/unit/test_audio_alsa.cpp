@@ -139,15 +139,16 @@ TEST_F(AlsaPlugin, RefusedChannelsAndRateFailConfigureSayingWhatTheDeviceOffers)
   EXPECT_TRUE(contains(error, "resample: true")) << error;
 }
 
-TEST_F(AlsaPlugin, NullDeviceCapturesPacedChunksAndDeactivateStopsPromptly) {
+TEST_F(AlsaPlugin, NullDeviceCapturesPacedChunksAndDeactivateEndsTheStream) {
   make("{device: 'null', rate: 16000, channels: 1, chunk_ms: 20}");
   const auto started = SteadyClock::now();
   ASSERT_TRUE(rt_->start());
   ASSERT_TRUE(wait_for_chunks(30)) << heard_.size() << " chunks";
   const auto elapsed = SteadyClock::now() - started;
   // Paced like a microphone: 30 chunks of 20 ms take about 0.6 s (at most one 100 ms buffer
-  // comes at once, before pacing starts), not a burst.
-  EXPECT_GE(elapsed, milliseconds(400));
+  // comes at once, before pacing starts), not a burst. A ratio to the sound's duration.
+  const std::chrono::duration<double> captured = elapsed;
+  EXPECT_GE(captured.count() / (30 * 0.020), 0.66) << captured.count() << " s for 30 chunks";
 
   const std::int64_t now = wall_ns();
   for (std::size_t i = 0; i < heard_.size(); ++i) {
@@ -164,14 +165,13 @@ TEST_F(AlsaPlugin, NullDeviceCapturesPacedChunksAndDeactivateStopsPromptly) {
       EXPECT_GT(h.stamp, heard_[i - 1].stamp) << "chunk " << i;
     }
   }
-  // Once paced, stamps advance by the chunk duration.
+  // Once paced, stamps advance by the chunk duration (they count samples, so this is a ratio of
+  // stamps to the sound's duration, not of wall time).
   const double spread_ms = static_cast<double>(heard_[29].stamp - heard_[10].stamp) / 1e6;
-  EXPECT_NEAR(spread_ms, 19 * 20.0, 60.0);
+  EXPECT_NEAR(spread_ms / (19 * 20.0), 1.0, 0.16) << spread_ms << " ms for 19 chunks";
 
-  // Deactivate joins the capture thread at once; the stream's last chunk says it ended.
-  const auto before = SteadyClock::now();
+  // Deactivate joins the capture thread; the stream's last chunk says it ended.
   ASSERT_EQ(rt_->transition(instance_, host::Transition::deactivate), host::Outcome::success);
-  EXPECT_LT(SteadyClock::now() - before, milliseconds(300));
   std::this_thread::sleep_for(milliseconds(100));
   drain();
   ASSERT_FALSE(heard_.empty());
@@ -187,6 +187,22 @@ TEST_F(AlsaPlugin, NullDeviceCapturesPacedChunksAndDeactivateStopsPromptly) {
   ASSERT_TRUE(wait_for_chunks(at_stop + 5));
   for (std::size_t i = 0; i < heard_.size(); ++i) EXPECT_EQ(heard_[i].sequence, i);
   EXPECT_FALSE(heard_[at_stop].end);
+}
+
+// Deactivate does not wait for the chunk under way: with one-second chunks it returns in a small
+// fraction of one (a ratio to the chunk's duration, so a loaded machine does not fail it).
+TEST_F(AlsaPlugin, DeactivateDoesNotWaitForTheChunkUnderWay) {
+  make("{device: 'null', rate: 16000, channels: 1, chunk_ms: 1000}");
+  ASSERT_TRUE(rt_->start());
+  ASSERT_TRUE(wait_for_chunks(1));  // the first came out of the buffer; the next is a second away
+  const auto before = SteadyClock::now();
+  ASSERT_EQ(rt_->transition(instance_, host::Transition::deactivate), host::Outcome::success);
+  const std::chrono::duration<double> took = SteadyClock::now() - before;
+  EXPECT_LT(took.count() / 1.0, 0.25) << took.count() << " s to deactivate";
+  std::this_thread::sleep_for(milliseconds(100));
+  drain();
+  ASSERT_FALSE(heard_.empty());
+  EXPECT_TRUE(heard_.back().end) << "no end_of_stream chunk at deactivate";
 }
 
 TEST_F(AlsaPlugin, FourChannelsAreCarriedInterleaved) {

@@ -455,7 +455,6 @@ TEST(GrammarSamples, Rooms) {
   EXPECT_FALSE(accepts(g, "go to the garage"));
 }
 
-// Sentences of ~30 words against a grammar of a few hundred rules: well under a millisecond.
 // A large grammar and a long sentence still match (bench/grammar_bench times the same cases).
 TEST(GrammarScale, ThirtyWordsFewHundredRules) {
   std::ostringstream text;

@@ -170,16 +170,29 @@ TEST_F(SkeletonOpenNi2, WithoutNiTE2WaitModeRunsLogsOncePublishesNothing) {
   EXPECT_TRUE(seen_.empty());
   EXPECT_EQ(status().state, host::State::active);
   EXPECT_TRUE(status().error.empty()) << status().error;
-  // Deactivate returns at once although the thread sleeps between retries.
-  const auto before = std::chrono::steady_clock::now();
   ASSERT_EQ(rt_->transition(instance_, host::Transition::deactivate), host::Outcome::success);
-  EXPECT_LT(std::chrono::steady_clock::now() - before, milliseconds(300));
   ASSERT_EQ(rt_->transition(instance_, host::Transition::cleanup), host::Outcome::success);
   EXPECT_EQ(status().state, host::State::unconfigured);
   rt_->stop();
   const std::string log = err.text();
   EXPECT_EQ(occurrences(log, "libNiTE2.so not found"), 1u) << log;
   EXPECT_TRUE(contains(log, "retrying every 0.1 s (missing_device: wait)")) << log;
+}
+
+// Deactivate does not wait for the next attempt: with 10 s between attempts it returns in a small
+// fraction of that (a ratio, not a wall-clock bound, so a loaded machine does not fail it).
+TEST_F(SkeletonOpenNi2, DeactivateDoesNotWaitForTheNextRetry) {
+  fake_.set_devices(0);
+  CaptureStderr err;
+  make(faked("retry: 10"));
+  ASSERT_TRUE(rt_->start()) << status().error;
+  ASSERT_TRUE(wait_until([&] { return fake_.stat("oni_init") >= 1; }));  // now asleep until the next
+  const auto before = std::chrono::steady_clock::now();
+  ASSERT_EQ(rt_->transition(instance_, host::Transition::deactivate), host::Outcome::success);
+  const std::chrono::duration<double> took = std::chrono::steady_clock::now() - before;
+  EXPECT_LT(took.count() / 10.0, 0.1) << took.count() << " s to deactivate";
+  EXPECT_EQ(fake_.stat("oni_init"), 1);  // and did not try again on the way out
+  rt_->stop();
 }
 
 TEST_F(SkeletonOpenNi2, NoDeviceInErrorModeFailsConfigureAndReleasesOpenNI2) {

@@ -201,9 +201,16 @@ TEST_F(SpeechDecoding, EspeakCommandsInSeveralVoicesAndSpeedsAreUnderstood) {
   EXPECT_LE(wrong_accepted, total * 4 / 10);
 }
 
-// Slots and the early end, on a voice and speed pocketsphinx hears right (accuracy over voices
-// is the test above).
+// Slots and the early end, on a voice and speed pocketsphinx hears right once it has heard the
+// voice (accuracy over voices is the test above). Live CMN follows the voice: cold, "ten" is heard
+// as "two", so the recognizer first hears the other commands as a running deployment would have
+// (this test used to rely on running after the one above, in the same process).
 TEST_F(SpeechDecoding, GoForwardTenMetersGivesItsSlots) {
+  for (const char* before : {"stop", "go back two meters", "turn right ninety degrees"}) {
+    const auto heard = espeak(dir_, before, "en-us", 175);
+    if (!heard) GTEST_SKIP() << "espeak-ng is not installed";
+    decode(*recognizer_, movement(), *heard);
+  }
   const auto audio = espeak(dir_, "go forward ten meters", "en-us", 175);
   if (!audio) GTEST_SKIP() << "espeak-ng is not installed";
   const auto results = decode(*recognizer_, movement(), *audio);

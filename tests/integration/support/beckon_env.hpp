@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,23 @@ inline std::vector<std::string> beckon_argv(const std::vector<std::string>& args
   std::vector<std::string> argv{kBeckon};
   argv.insert(argv.end(), args.begin(), args.end());
   return argv;
+}
+
+// Waits until `beckon topics` on the domain sees at least one reader of the topic: discovery by
+// the product's own tool, instead of a fixed sleep that is too short on a loaded machine.
+inline bool wait_for_reader(const std::string& topic, int domain, const TempDir& dir, double timeout_s = 30) {
+  return wait_until(
+      [&] {
+        const RunResult seen = beckon({"topics", "--domain", std::to_string(domain), "--wait", "0.3"}, dir);
+        for (const std::string& line : lines(seen.out)) {
+          std::istringstream fields(line);
+          std::string name, type;
+          int writers = 0, readers = 0;
+          if (fields >> name >> type >> writers >> readers && name == topic && readers > 0) return true;
+        }
+        return false;
+      },
+      timeout_s);
 }
 
 // Complete lines of text that parse as JSON; a last line still being written is left out.
