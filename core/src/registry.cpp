@@ -189,93 +189,99 @@ void Registry::add_loaded(const fs::path& key, std::shared_ptr<const Library> li
   }
 }
 
+std::optional<std::map<std::string, Registry::Indexed>> Registry::read_cache(const fs::path& cache) {
+  std::ifstream in(cache);
+  if (!in) return std::nullopt;
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    const Json j = json::parse(text.str());
+    if (json::to_string(json::at(j, "host")) != cache_stamp()) return std::nullopt;
+    std::map<std::string, Indexed> cached;
+    for (const Json& e : json::to_array(json::at(j, "libraries"))) {
+      Indexed lib{json::to_string(json::at(e, "file")), json::to_int(json::at(e, "mtime_ns")),
+                  static_cast<std::uintmax_t>(json::to_int(json::at(e, "size"))), {}, json::to_string(json::at(e, "error"))};
+      for (const Json& t : json::to_array(json::at(e, "types"))) lib.types.push_back(json::to_string(t));
+      cached[lib.file.string()] = std::move(lib);
+    }
+    return cached;
+  } catch (const JsonError&) {
+    return std::nullopt;  // a cache this beckon cannot read: index anew
+  }
+}
+
+void Registry::write_cache(const fs::path& cache, const std::vector<Indexed>& libraries) {
+  Json entries = Json::array();
+  for (const Indexed& lib : libraries) {
+    Json e = Json::object();
+    e["file"] = Json(lib.file.string());
+    e["mtime_ns"] = Json(static_cast<long long>(lib.mtime_ns));
+    e["size"] = Json(static_cast<long long>(lib.size));
+    Json types = Json::array();
+    for (const std::string& t : lib.types) types.push_back(Json(t));
+    e["types"] = std::move(types);
+    e["error"] = Json(lib.error);
+    entries.push_back(std::move(e));
+  }
+  Json j = Json::object();
+  j["host"] = Json(cache_stamp());
+  j["libraries"] = std::move(entries);
+  try {
+    std::error_code ec;
+    fs::create_directories(cache.parent_path(), ec);
+    files::write_atomically(cache, json::dump(j) + "\n");
+  } catch (const files::FileError&) {
+    // An unwritable cache only costs the next run this indexing again.
+  }
+}
+
+Registry::Indexed Registry::index_library(const fs::path& file, std::int64_t mtime_ns, std::uintmax_t size) {
+  // The library is closed again at the end unless something keeps it (a type in use).
+  Indexed lib{file, mtime_ns, size, {}, {}};
+  try {
+    const std::shared_ptr<const Library> opened = Library::open(file);
+    const beckon_library_desc& d = opened->descriptor();
+    for (std::uint32_t i = 0; i < d.n_types; ++i)
+      if (d.types[i].name) lib.types.emplace_back(d.types[i].name);
+  } catch (const LoadError& e) {
+    lib.error = e.what();
+  }
+  return lib;
+}
+
 const std::vector<Registry::Indexed>& Registry::index() const {
   if (index_) return *index_;
   index_.emplace();
-  // What the cache knows, by file.
-  std::map<std::string, Indexed> cached;
-  bool cache_current = false;
-  if (!cache_.empty()) {
-    std::ifstream in(cache_);
-    std::stringstream text;
-    text << in.rdbuf();
-    try {
-      const Json j = json::parse(text.str());
-      if (json::to_string(json::at(j, "host")) == cache_stamp()) {
-        for (const Json& e : json::to_array(json::at(j, "libraries"))) {
-          Indexed lib{json::to_string(json::at(e, "file")), json::to_int(json::at(e, "mtime_ns")), static_cast<std::uintmax_t>(json::to_int(json::at(e, "size"))),
-                      {}, json::to_string(json::at(e, "error"))};
-          for (const Json& t : json::to_array(json::at(e, "types"))) lib.types.push_back(json::to_string(t));
-          cached[lib.file.string()] = std::move(lib);
-        }
-        cache_current = true;
-      }
-    } catch (const JsonError&) {
-      // No cache yet, or one this beckon cannot read: index anew.
-    }
-  }
-  bool changed = !cache_current;
+  std::optional<std::map<std::string, Indexed>> from_cache;
+  if (!cache_.empty()) from_cache = read_cache(cache_);
+  bool changed = !from_cache;
+  std::map<std::string, Indexed> cached = from_cache.value_or(std::map<std::string, Indexed>{});
   for (const fs::path& found : libraries_in(lazy_dirs_)) {
     const fs::path file = canonical_or_same(found);
     struct stat st {};
     if (::stat(file.c_str(), &st) != 0) continue;
     const std::uintmax_t size = static_cast<std::uintmax_t>(st.st_size);
     const std::int64_t mtime_ns = std::int64_t{st.st_mtim.tv_sec} * 1'000'000'000 + st.st_mtim.tv_nsec;
-    if (const auto it = cached.find(file.string()); it != cached.end() && it->second.mtime_ns == mtime_ns && it->second.size == size) {
+    const auto it = cached.find(file.string());
+    if (it != cached.end() && it->second.mtime_ns == mtime_ns && it->second.size == size) {
       index_->push_back(it->second);
     } else {
-      // New or changed: open it once to read its types (and close it again unless it is used).
-      Indexed lib{file, mtime_ns, size, {}, {}};
-      try {
-        const std::shared_ptr<const Library> opened = Library::open(file);
-        const beckon_library_desc& d = opened->descriptor();
-        for (std::uint32_t i = 0; i < d.n_types; ++i)
-          if (d.types[i].name) lib.types.emplace_back(d.types[i].name);
-      } catch (const LoadError& e) {
-        lib.error = e.what();
-      }
-      index_->push_back(std::move(lib));
+      index_->push_back(index_library(file, mtime_ns, size));
       changed = true;
     }
     cached.erase(file.string());
   }
   for (const Indexed& lib : *index_)
     if (!lib.error.empty()) problems_.push_back(lib.error);
-  // Entries of files that are gone stay only while they exist: other search paths share the file.
+  // The cache keeps entries of files outside these folders (other search paths share the cache)
+  // while those files exist.
+  std::vector<Indexed> keep = *index_;
   for (auto& [name, lib] : cached) {
     std::error_code ec;
-    if (fs::exists(lib.file, ec)) continue;
-    changed = true;
+    if (fs::exists(lib.file, ec)) keep.push_back(std::move(lib));
+    else changed = true;
   }
-  if (changed && !cache_.empty()) {
-    Json libraries = Json::array();
-    const auto add = [&](const Indexed& lib) {
-      Json e = Json::object();
-      e["file"] = Json(lib.file.string());
-      e["mtime_ns"] = Json(static_cast<long long>(lib.mtime_ns));
-      e["size"] = Json(static_cast<long long>(lib.size));
-      Json types = Json::array();
-      for (const std::string& t : lib.types) types.push_back(Json(t));
-      e["types"] = std::move(types);
-      e["error"] = Json(lib.error);
-      libraries.push_back(std::move(e));
-    };
-    for (const Indexed& lib : *index_) add(lib);
-    for (const auto& [name, lib] : cached) {
-      std::error_code ec;
-      if (fs::exists(lib.file, ec)) add(lib);
-    }
-    Json j = Json::object();
-    j["host"] = Json(cache_stamp());
-    j["libraries"] = std::move(libraries);
-    try {
-      std::error_code ec;
-      fs::create_directories(cache_.parent_path(), ec);
-      files::write_atomically(cache_, json::dump(j) + "\n");
-    } catch (const files::FileError&) {
-      // An unwritable cache only costs the next run this indexing again.
-    }
-  }
+  if (changed && !cache_.empty()) write_cache(cache_, keep);
   return *index_;
 }
 

@@ -115,6 +115,11 @@ class Registry {
   void add_loaded(const std::filesystem::path& key, std::shared_ptr<const Library> lib) const;
   // Builds the index of the lazy folders once (reading and updating the cache).
   const std::vector<Indexed>& index() const;
+  // The cache's entries by file; nullopt when there is none, or one of another beckon.
+  static std::optional<std::map<std::string, Indexed>> read_cache(const std::filesystem::path& cache);
+  static void write_cache(const std::filesystem::path& cache, const std::vector<Indexed>& libraries);
+  // Opens a new or changed library once to list its types (or why it is no plugin).
+  static Indexed index_library(const std::filesystem::path& file, std::int64_t mtime_ns, std::uintmax_t size);
   // The library an indexed type lives in, or a conflict between two; nullopt for an unknown name.
   const Indexed* indexed_library(const std::string& type_name, std::string* conflict) const;
 
