@@ -12,7 +12,7 @@ if(NOT BECKON_DDSPERF)
 endif()
 
 add_executable(bus_bench bus_bench.cpp)
-target_link_libraries(bus_bench PRIVATE beckon_host Threads::Threads)
+target_link_libraries(bus_bench PRIVATE beckon_host beckon::cli Threads::Threads)
 target_compile_options(bus_bench PRIVATE ${BECKON_WARNINGS})
 target_compile_definitions(bus_bench PRIVATE
   BECKON_BENCH_BECKON_EXE="$<TARGET_FILE:beckon>"
@@ -50,7 +50,7 @@ set_target_properties(gesture_frame_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 # backend.turtlebot: stop latency and dead-source time, each next to a plain DDS baseline measured
 # in the same run: `build/bench/turtlebot_bench` (starts build/bin/beckon with the plugin).
 add_executable(turtlebot_bench turtlebot_bench.cpp)
-target_link_libraries(turtlebot_bench PRIVATE beckon_msgs Threads::Threads)
+target_link_libraries(turtlebot_bench PRIVATE beckon_msgs beckon::cli Threads::Threads)
 target_compile_options(turtlebot_bench PRIVATE ${BECKON_WARNINGS})
 target_compile_definitions(turtlebot_bench PRIVATE BECKON_BENCH_BECKON_EXE="$<TARGET_FILE:beckon>")
 set_target_properties(turtlebot_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -59,7 +59,7 @@ add_dependencies(turtlebot_bench beckon turtlebot)
 # The Scitos deployment: stop latency on rt/cmd_vel while driving and while navigating, next to
 # the same plain DDS baseline: `build/bench/scitos_bench`.
 add_executable(scitos_bench scitos_bench.cpp)
-target_link_libraries(scitos_bench PRIVATE beckon_msgs Threads::Threads)
+target_link_libraries(scitos_bench PRIVATE beckon_msgs beckon::cli Threads::Threads)
 target_compile_options(scitos_bench PRIVATE ${BECKON_WARNINGS})
 target_compile_definitions(scitos_bench PRIVATE BECKON_BENCH_BECKON_EXE="$<TARGET_FILE:beckon>")
 set_target_properties(scitos_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

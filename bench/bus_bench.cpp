@@ -3,7 +3,7 @@
 // 20 instances; resident memory of a deployment. Prints figures next to their targets; asserts
 // nothing (exit status 0 unless a measurement could not be made at all).
 //
-//   bus_bench [--only latency,throughput,startup,rss] [--sizes 0,1004] [--rounds N] ...
+//   bus_bench [--only latency,throughput,startup,rss,load] [--sizes 0,1004] [--rounds N] ...
 //   (bus_bench --help for every option; bench/run.sh sets the environment)
 //
 // Latency: bench.ping sends one Ping, bench.pong sends it back, ping records the round trip with
@@ -38,6 +38,7 @@
 #include <thread>
 #include <vector>
 
+#include "beckon/cli/cli.hpp"
 #include "beckon/host/config.hpp"
 #include "beckon/host/registry.hpp"
 #include "beckon/host/runtime.hpp"
@@ -73,7 +74,7 @@ constexpr double kRssTargetMb = 60.0;
 std::string g_dispatch = "executor";
 
 struct Options {
-  std::vector<std::string> only = {"latency", "throughput", "startup", "rss"};
+  std::vector<std::string> only = {"latency", "throughput", "startup", "rss", "load"};
   std::vector<int> payloads = {0, 1004};
   int rounds = 1;
   int warmup = 2000;
@@ -91,38 +92,14 @@ struct Options {
   std::string plugins = BECKON_BENCH_PLUGIN_DIR;
   std::string ddsperf = BECKON_BENCH_DDSPERF;
   std::string rss_config;  // default: configs/demo.yaml when it exists
+  std::string baseline_beckon;  // load: an older beckon to compare with, in the same run
+  int load_runs = 5;
   std::string rss_args;    // extra arguments for `beckon run CONFIG`
   std::string markdown;    // write the summary table here too
   std::string qos;         // per-topic QoS override for bench/ping and bench/pong (config syntax)
   bool keep = false;
   std::string command_line;
 };
-
-constexpr const char* kUsage = R"(usage: bus_bench [options]
-  --only LIST            any of latency,throughput,startup,rss (default: all)
-  --dispatch MODE        dispatch of the ping and pong instances: executor (default) or inline
-  --sizes LIST           Ping payload octets, comma-separated (default 0,1004 = 20 B and 1 KiB of CDR;
-                         ddsperf runs with size 20+P)
-  --rounds N             repeat each latency comparison N times, report medians (default 1)
-  --warmup N --count N   latency: round trips discarded / recorded per run (default 2000 / 50000)
-  --tput-count N         throughput at full speed: samples sent per run (default 200000)
-  --tput-rates LIST      offered rates in samples/s, 0 = as fast as possible (default 0,10000,30000,100000)
-  --tput-seconds S       length of each fixed-rate run (default 2)
-  --ddsperf-seconds S    duration of each ddsperf run (default 6; the first interval is skipped)
-  --domain D             DDS domain for every run (default 42, away from the default domain 0)
-  --startup-runs N       start-up repetitions (default 10)
-  --startup-instances N  instances in the start-up deployment (default 20)
-  --rss-config FILE      deployment whose memory is measured (default configs/demo.yaml if present,
-                         else a bench deployment); --rss-args "ARGS" adds arguments to beckon run
-  --rss-duration S       realtime run length of the bench deployment's memory figure (default 3)
-  --demo-duration S      --duration cap for the demo's realtime run (default 20; it stops by itself)
-  --beckon PATH --plugins DIR --ddsperf PATH
-                         executables and the bench plugin directory (defaults from the build)
-  --qos "SETTINGS"       override the QoS of bench/ping and bench/pong in the latency and throughput
-                         runs, in config syntax, e.g. --qos "lifespan_ms: 0" (default: Qos::command)
-  --markdown FILE        also write the summary table as Markdown
-  --keep                 keep the temporary directory (configs, results, ddsperf output)
-)";
 
 // --- small helpers -----------------------------------------------------------------------------
 std::int64_t steady_ns() {
@@ -782,7 +759,8 @@ struct Bench {
   // Polls VmHWM (peak RSS of the process after exec) every 5 ms until the process exits. (Not
   // wait4's ru_maxrss: for a spawned child it also counts the parent's pages before exec.)
   Memory measure(const std::vector<std::string>& argv, const std::vector<std::string>& env,
-                 const std::vector<std::string>& unset, const std::string& tag) {
+                 const std::vector<std::string>& unset, const std::string& tag,
+                 std::chrono::microseconds poll = std::chrono::milliseconds(5)) {
     Child c = spawn(argv, file(tag + ".out"), env, unset);
     Memory peak;
     const std::int64_t deadline =
@@ -799,10 +777,88 @@ struct Bench {
         peak.status = status;
         break;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::this_thread::sleep_for(poll);
     }
     if (c.pid > 0) peak.status = finish(c, SIGTERM, 5);
     return peak;
+  }
+
+  // The shared objects a run initialises (the dynamic loader's own count: LD_DEBUG=files prints
+  // one "calling init" line per object, the dlopened plugins and their dependencies included).
+  int shared_objects(const std::vector<std::string>& argv, std::vector<std::string> env,
+                     const std::vector<std::string>& unset, const std::string& tag) {
+    const fs::path out = file(tag + ".ld");
+    env.push_back("LD_DEBUG=files");
+    Child c = spawn(argv, out, env, unset);
+    finish(c, 0, 60);
+    std::ifstream in(out);
+    int n = 0;
+    for (std::string line; std::getline(in, line);) n += line.find("calling init:") != std::string::npos ? 1 : 0;
+    return n;
+  }
+
+  // What a deployment costs to load: the demo run for no time at all (exec, plugin lookup, config,
+  // start, stop, exit), each variant run in turn so that a noisy machine slows all of them alike.
+  // Variants: an older beckon if given (it loads every library on its search path), this beckon
+  // with a cold registry cache (it indexes every library once, and writes the cache), and with a
+  // warm one (it loads only the libraries of the types the config names).
+  void load() {
+    section("Loading: `beckon run configs/demo.yaml --clock replay --duration 0`, " +
+            std::to_string(opt.load_runs) + " runs of each variant, interleaved");
+    const fs::path demo = fs::path(BECKON_BENCH_SOURCE_DIR) / "configs/demo.yaml";
+    struct Variant {
+      std::string name, beckon;
+      bool cold_cache;
+      std::vector<double> ms, peak_mb;
+      int objects = 0, failures = 0;
+    };
+    std::vector<Variant> variants;
+    if (!opt.baseline_beckon.empty()) variants.push_back({"baseline " + opt.baseline_beckon, opt.baseline_beckon, true, {}, {}});
+    variants.push_back({"this beckon, cold registry cache", opt.beckon, true, {}, {}});
+    variants.push_back({"this beckon, warm registry cache", opt.beckon, false, {}, {}});
+    const fs::path warm_cache = tmp / "registry-warm.json";
+    // Each beckon finds its own build's plugins; the bench plugins stay out of the search path.
+    const std::vector<std::string> unset = {"BECKON_PLUGIN_PATH"};
+    auto env_for = [&](const Variant& v, int run) {
+      const fs::path cache = v.cold_cache ? tmp / ("registry-cold-" + std::to_string(run) + ".json") : warm_cache;
+      return std::vector<std::string>{"ROS_DOMAIN_ID=" + std::to_string(opt.domain), "BECKON_REGISTRY=" + cache.string()};
+    };
+    auto argv_for = [&](const Variant& v) {
+      return std::vector<std::string>{v.beckon, "run", demo.string(), "--clock", "replay", "--duration", "0"};
+    };
+    // The warm cache is written by one run before the measured ones.
+    Child first = spawn(argv_for(variants.back()), file("load-warmup.out"), env_for(variants.back(), 0), unset);
+    finish(first, 0, 60);
+    for (int run = 1; run <= opt.load_runs; ++run)
+      for (Variant& v : variants) {
+        const std::int64_t t0 = steady_ns();
+        const Memory m = measure(argv_for(v), env_for(v, run), unset, "load", std::chrono::microseconds(500));
+        const double ms = (steady_ns() - t0) / 1e6;
+        if (!WIFEXITED(m.status) || WEXITSTATUS(m.status) != 0) {
+          ++v.failures;
+          continue;
+        }
+        v.ms.push_back(ms);
+        v.peak_mb.push_back(m.hwm_mb);
+      }
+    for (Variant& v : variants) v.objects = shared_objects(argv_for(v), env_for(v, 0), unset, "load-objects");
+    const Variant& base = variants.front();
+    const double base_ms = median(base.ms), base_mb = median(base.peak_mb);
+    std::cout << "  " << std::left << std::setw(52) << "variant" << std::right << std::setw(10) << "exec-exit"
+              << std::setw(10) << "ratio" << std::setw(11) << "peak RSS" << std::setw(8) << "ratio" << std::setw(9)
+              << "objects" << "\n";
+    for (const Variant& v : variants) {
+      const double ms = median(v.ms), mb = median(v.peak_mb);
+      std::cout << "  " << std::left << std::setw(52) << v.name << std::right << std::setw(7) << fmt(ms, 1) << " ms"
+                << std::setw(10) << fmt(ms / base_ms, 2) << std::setw(7) << fmt(mb, 1) << " MiB" << std::setw(8)
+                << fmt(mb / base_mb, 2) << std::setw(9) << v.objects
+                << (v.failures ? "  (" + std::to_string(v.failures) + " runs failed)" : "") << "\n";
+      g_rows.push_back({"demo load, " + v.name, fmt(ms, 1) + " ms, " + fmt(mb, 1) + " MiB, " + std::to_string(v.objects) +
+                            " objects", "(figure only)", fmt(ms / base_ms, 2) + "x time, " + fmt(mb / base_mb, 2) + "x RSS",
+                        "bus_bench --only load (median of " + std::to_string(v.ms.size()) + ", VmHWM polled every 0.5 ms)"});
+    }
+    std::cout << "  ratios against the first row; exec-exit and peak RSS are medians, objects is the\n"
+              << "  dynamic loader's count of shared objects initialised (LD_DEBUG=files), one run each.\n";
   }
 
   void rss() {
@@ -870,58 +926,114 @@ struct Bench {
   }
 };
 
-std::vector<int> ints(const std::string& s) {
-  std::vector<int> out;
-  for (const auto& x : split(s, ',')) out.push_back(std::stoi(x));
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   Options opt;
   for (int i = 0; i < argc; ++i) opt.command_line += (i ? " " : "") + std::string(argv[i]);
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--help" || a == "-h") {
-        std::cout << kUsage;
-        return 0;
-      } else if (a == "--only") opt.only = split(value(), ',');
-      else if (a == "--sizes") opt.payloads = ints(value());
-      else if (a == "--dispatch") g_dispatch = value();
-      else if (a == "--rounds") opt.rounds = std::max(1, std::stoi(value()));
-      else if (a == "--warmup") opt.warmup = std::stoi(value());
-      else if (a == "--count") opt.count = std::stoi(value());
-      else if (a == "--tput-count") opt.tput_count = std::stoi(value());
-      else if (a == "--tput-rates") {
-        opt.tput_rates.clear();
-        for (const auto& x : split(value(), ',')) opt.tput_rates.push_back(std::stod(x));
-      } else if (a == "--tput-seconds") opt.tput_seconds = std::stod(value());
-      else if (a == "--demo-duration") opt.demo_duration = std::stod(value());
-      else if (a == "--ddsperf-seconds") opt.ddsperf_s = std::stod(value());
-      else if (a == "--domain") opt.domain = std::stoi(value());
-      else if (a == "--startup-runs") opt.startup_runs = std::max(1, std::stoi(value()));
-      else if (a == "--startup-instances") opt.startup_instances = std::max(2, std::stoi(value()));
-      else if (a == "--rss-config") opt.rss_config = value();
-      else if (a == "--rss-args") opt.rss_args = value();
-      else if (a == "--rss-duration") opt.rss_duration = std::stod(value());
-      else if (a == "--beckon") opt.beckon = value();
-      else if (a == "--plugins") opt.plugins = value();
-      else if (a == "--ddsperf") opt.ddsperf = value();
-      else if (a == "--markdown") opt.markdown = value();
-      else if (a == "--qos") opt.qos = value();
-      else if (a == "--keep") opt.keep = true;
-      else throw std::invalid_argument("unknown option " + a + " (see --help)");
+  namespace cli = beckon::cli;
+  cli::Command app(
+      "bus_bench", "[options]",
+      "Bus latency and throughput (one process and two) next to ddsperf, host start-up and\n"
+      "resident memory, and what a deployment costs to load. Prints figures next to their\n"
+      "targets; asserts nothing (bench/run.sh sets the environment).");
+  app.add_option("--only", opt.only, "any of latency,throughput,startup,rss,load")
+      ->type_name("LIST")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"latency", "throughput", "startup", "rss", "load"}).description(""));
+  app.add_option("--dispatch", g_dispatch,
+                 "dispatch of the ping and pong instances: executor or inline")
+      ->type_name("MODE")
+      ->check(CLI::IsMember({"executor", "inline"}).description(""));
+  app.add_option("--sizes", opt.payloads,
+                 "Ping payload octets, comma-separated (default 0,1004 = 20 B and 1 KiB\n"
+                 "of CDR; ddsperf runs with size 20+P)")
+      ->type_name("LIST")
+      ->delimiter(',')
+      ->check(cli::at_least(0));
+  app.add_option("--rounds", opt.rounds, "repeat each latency comparison N times, report medians")
+      ->type_name("N")
+      ->check(cli::at_least(1));
+  app.add_option("--warmup", opt.warmup, "latency: round trips discarded per run")
+      ->type_name("N")
+      ->check(cli::at_least(0));
+  app.add_option("--count", opt.count, "latency: round trips recorded per run")
+      ->type_name("N")
+      ->check(cli::at_least(1));
+  app.add_option("--tput-count", opt.tput_count, "throughput at full speed: samples sent per run")
+      ->type_name("N")
+      ->check(cli::at_least(1));
+  app.add_option("--tput-rates", opt.tput_rates,
+                 "offered rates in samples/s, comma-separated, 0 = as fast as possible")
+      ->type_name("LIST")
+      ->delimiter(',')
+      ->check(cli::at_least(0));
+  app.add_option("--tput-seconds", opt.tput_seconds, "length of each fixed-rate run")
+      ->type_name("S")
+      ->check(cli::kFinite);
+  app.add_option("--ddsperf-seconds", opt.ddsperf_s,
+                 "duration of each ddsperf run (the first interval is skipped)")
+      ->type_name("S")
+      ->check(cli::kFinite);
+  app.add_option("--domain", opt.domain,
+                 "DDS domain for every run (away from the default domain 0)")
+      ->type_name("D")
+      ->check(cli::between(0, 232));
+  app.add_option("--startup-runs", opt.startup_runs, "start-up repetitions")
+      ->type_name("N")
+      ->check(cli::at_least(1));
+  app.add_option("--startup-instances", opt.startup_instances,
+                 "instances in the start-up deployment")
+      ->type_name("N")
+      ->check(cli::at_least(2));
+  app.add_option("--rss-config", opt.rss_config,
+                 "deployment whose memory is measured (default configs/demo.yaml if\n"
+                 "present, else a bench deployment)")
+      ->type_name("FILE");
+  app.add_option("--rss-args", opt.rss_args, "adds arguments to beckon run (--rss-args \"ARGS\")")
+      ->type_name("ARGS");
+  app.add_option("--rss-duration", opt.rss_duration,
+                 "realtime run length of the bench deployment's memory figure")
+      ->type_name("S")
+      ->check(cli::kFinite);
+  app.add_option("--demo-duration", opt.demo_duration,
+                 "--duration cap for the demo's realtime run (it stops by itself)")
+      ->type_name("S")
+      ->check(cli::kFinite);
+  app.add_option("--baseline-beckon", opt.baseline_beckon,
+                 "load: an older beckon (its own build's plugins) measured beside this one")
+      ->type_name("PATH");
+  app.add_option("--load-runs", opt.load_runs,
+                 "load: runs of each variant, interleaved (medians reported)")
+      ->type_name("N")
+      ->check(cli::at_least(1));
+  app.add_option("--beckon", opt.beckon, "the beckon executable (default from the build)")
+      ->type_name("PATH");
+  app.add_option("--plugins", opt.plugins, "the bench plugin directory (default from the build)")
+      ->type_name("DIR");
+  app.add_option("--ddsperf", opt.ddsperf, "the ddsperf executable (default from the build)")
+      ->type_name("PATH");
+  app.add_option("--qos", opt.qos,
+                 "override the QoS of bench/ping and bench/pong in the latency and\n"
+                 "throughput runs, in config syntax, e.g. --qos \"lifespan_ms: 0\"\n"
+                 "(default: Qos::command)")
+      ->type_name("SETTINGS");
+  app.add_option("--markdown", opt.markdown, "also write the summary table as Markdown")
+      ->type_name("FILE");
+  app.add_flag("--keep", opt.keep,
+               "keep the temporary directory (configs, results, ddsperf output)");
+  // --rss-args takes arguments for beckon run, which start with "--": CLI11 would read such a
+  // value as an option, so "--rss-args ARGS" is handed to it as "--rss-args=ARGS".
+  std::vector<std::string> args(argv, argv + argc);
+  for (std::size_t i = 1; i + 1 < args.size(); ++i)
+    if (args[i] == "--rss-args") {
+      args[i] += "=" + args[i + 1];
+      args.erase(args.begin() + static_cast<std::ptrdiff_t>(i) + 1);
     }
-  } catch (const std::exception& e) {
-    std::cerr << "bus_bench: " << e.what() << "\n";
-    return 2;
-  }
+  std::vector<const char*> args_c;
+  for (const std::string& a : args) args_c.push_back(a.c_str());
+  if (const auto done = cli::parse(app, static_cast<int>(args_c.size()), args_c.data()))
+    return *done;
 
   // Traffic stays on loopback: without a configuration, use the repository's loopback file.
   if (!std::getenv("CYCLONEDDS_URI") || !*std::getenv("CYCLONEDDS_URI")) {
@@ -957,6 +1069,7 @@ int main(int argc, char** argv) {
     if (want("throughput")) b.throughput();
     if (want("startup")) b.startup();
     if (want("rss")) b.rss();
+    if (want("load")) b.load();
   } catch (const std::exception& e) {
     std::cerr << "bus_bench: " << e.what() << "\n";
     rc = 1;

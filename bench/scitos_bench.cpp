@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "beckon/cli/cli.hpp"
 #include "bench_support.hpp"
 
 namespace fs = std::filesystem;
@@ -221,26 +222,25 @@ int bench_main(int trials, int domain, const std::string& beckon) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The child mode this program starts itself in (`--echo D`, see bench_main) is taken before
+  // CLI11 parses: internal, fixed argv, so it stays out of the options and the help.
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.size() >= 2 && args[0] == "--echo") return echo_main(std::atoi(args[1].c_str()));
+  namespace cli = beckon::cli;
   int trials = 200, domain = 45;
   std::string beckon = BECKON_BENCH_BECKON_EXE;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const bool value = i + 1 < args.size();
-    if (args[i] == "--trials" && value)
-      trials = std::atoi(args[++i].c_str());
-    else if (args[i] == "--domain" && value)
-      domain = std::atoi(args[++i].c_str());
-    else if (args[i] == "--beckon" && value)
-      beckon = args[++i];
-    else {
-      std::fprintf(stderr, "usage: scitos_bench [--trials N] [--domain D] [--beckon PATH]\n");
-      return 2;
-    }
-  }
-  if (trials < 1 || domain < 0 || domain > 232) {
-    std::fprintf(stderr, "scitos_bench: bad arguments\n");
-    return 2;
-  }
+  cli::Command app(
+      "scitos_bench", "[--trials N] [--domain D] [--beckon PATH]",
+      "How fast the Scitos deployment (fusion.interpreter, backend.scitos,\n"
+      "backend.navigation_sim in their own beckon run process) stops on 'stop', driving and\n"
+      "navigating. Prints figures next to the target and a plain DDS baseline measured in\n"
+      "the same run; asserts nothing.");
+  app.add_option("--trials", trials, "stop-latency trials")
+      ->type_name("N")
+      ->check(cli::at_least(1));
+  app.add_option("--domain", domain, "DDS domain")->type_name("D")->check(cli::between(0, 232));
+  app.add_option("--beckon", beckon, "the beckon executable (default from the build)")
+      ->type_name("PATH");
+  if (const auto done = cli::parse(app, argc, argv)) return *done;
   return bench_main(trials, domain, beckon);
 }

@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "beckon/cli/cli.hpp"
 #include "bench_support.hpp"
 
 namespace fs = std::filesystem;
@@ -214,27 +215,32 @@ int bench_main(int trials, int kills, int lease_ms, int domain, const std::strin
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The child modes this program starts itself in (`--echo D`, `--source D L`, see bench_main)
+  // are taken before CLI11 parses: internal, fixed argv, so they stay out of the options and help.
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.size() >= 2 && args[0] == "--echo") return echo_main(std::atoi(args[1].c_str()));
-  if (args.size() >= 3 && args[0] == "--source") return source_main(std::atoi(args[1].c_str()), std::atoi(args[2].c_str()));
+  if (args.size() >= 3 && args[0] == "--source")
+    return source_main(std::atoi(args[1].c_str()), std::atoi(args[2].c_str()));
+  namespace cli = beckon::cli;
   int trials = 200, kills = 10, lease_ms = 500, domain = 44;
   std::string beckon = BECKON_BENCH_BECKON_EXE;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const bool value = i + 1 < args.size();
-    if (args[i] == "--trials" && value) trials = std::atoi(args[++i].c_str());
-    else if (args[i] == "--kills" && value) kills = std::atoi(args[++i].c_str());
-    else if (args[i] == "--lease-ms" && value) lease_ms = std::atoi(args[++i].c_str());
-    else if (args[i] == "--domain" && value) domain = std::atoi(args[++i].c_str());
-    else if (args[i] == "--beckon" && value) beckon = args[++i];
-    else {
-      std::fprintf(stderr,
-                   "usage: turtlebot_bench [--trials N] [--kills K] [--lease-ms L] [--domain D] [--beckon PATH]\n");
-      return 2;
-    }
-  }
-  if (trials < 1 || kills < 0 || lease_ms < 10 || domain < 0 || domain > 232) {
-    std::fprintf(stderr, "turtlebot_bench: bad arguments\n");
-    return 2;
-  }
+  cli::Command app(
+      "turtlebot_bench", "[--trials N] [--kills K] [--lease-ms L] [--domain D] [--beckon PATH]",
+      "How fast backend.turtlebot, in its own beckon run process, stops the robot: on a stop\n"
+      "command and when the command source dies. Prints figures next to their targets and a\n"
+      "plain DDS baseline measured in the same run; asserts nothing.");
+  app.add_option("--trials", trials, "stop-latency trials")
+      ->type_name("N")
+      ->check(cli::at_least(1));
+  app.add_option("--kills", kills, "dead-source trials (the command source SIGKILLed)")
+      ->type_name("K")
+      ->check(cli::at_least(0));
+  app.add_option("--lease-ms", lease_ms, "AUTOMATIC liveliness lease of the command source, ms")
+      ->type_name("L")
+      ->check(cli::at_least(10));
+  app.add_option("--domain", domain, "DDS domain")->type_name("D")->check(cli::between(0, 232));
+  app.add_option("--beckon", beckon, "the beckon executable (default from the build)")
+      ->type_name("PATH");
+  if (const auto done = cli::parse(app, argc, argv)) return *done;
   return bench_main(trials, kills, lease_ms, domain, beckon);
 }
