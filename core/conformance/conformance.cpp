@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <regex>
@@ -196,14 +198,127 @@ std::string status_text(host::Runtime& rt) {
   return "state " + std::string(host::to_string(s.state)) + (s.error.empty() ? "" : ", error: " + s.error);
 }
 
+// The topics readers of the domain subscribe to, as the participant knows them now.
+std::set<std::string> subscribed_topics(dds_entity_t participant) {
+  std::set<std::string> topics;
+  const host::Entity reader(dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr));
+  if (reader.get() <= 0) return topics;
+  constexpr int kMax = 512;
+  std::vector<void*> samples(kMax, nullptr);
+  std::vector<dds_sample_info_t> infos(kMax);
+  const dds_return_t n = dds_read(reader.get(), samples.data(), infos.data(), kMax, kMax);
+  for (dds_return_t i = 0; i < n; ++i) {
+    const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[static_cast<std::size_t>(i)]);
+    if (infos[static_cast<std::size_t>(i)].valid_data && e->topic_name) topics.insert(e->topic_name);
+  }
+  if (n > 0) dds_return_loan(reader.get(), samples.data(), n);
+  return topics;
+}
+
+// Writers for every port the plugin reads, with the QoS the plugin's reader gets.
+struct InputWriters {
+  struct Input {
+    const TypeSupport* type;
+    host::Entity topic;
+    host::Entity writer;
+    std::string port;
+    std::string topic_name;
+    bool command;
+  };
+  std::vector<Input> inputs;
+
+  InputWriters(dds_entity_t participant, const host::Deployment& dep) {
+    for (const host::ResolvedPort& p : dep.instances.front().ports) {
+      if (p.direction != BECKON_READS) continue;
+      const TypeSupport* type = find_type(p.type_name);
+      if (!type) continue;
+      Input in{type, host::Entity(dds_create_topic(participant, type->descriptor, p.topic.c_str(), nullptr, nullptr)), {},
+               p.port, p.topic, p.qos_class == BECKON_QOS_COMMAND};
+      // The port's own class (a latched port's reader matches only a latched writer).
+      const host::QosPtr q = host::make_qos(p.qos_class);
+      in.writer = host::Entity(dds_create_writer(participant, in.topic.get(), q.get(), nullptr));
+      inputs.push_back(std::move(in));
+    }
+  }
+
+  // Spins rt until every writer of a topic the instance subscribes to has matched its reader
+  // (discovery is asynchronous, within a participant too), at most timeout_s; returns the ports
+  // still unmatched. A plugin need not read every port it declares (an optional input), so which
+  // topics have readers comes from the DCPSSubscription built-in topic.
+  std::vector<std::string> wait_matched(host::Runtime& rt, double timeout_s) {
+    const std::set<std::string> subscribed = subscribed_topics(rt.participant());
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    for (;;) {
+      std::vector<std::string> unmatched;
+      for (const Input& in : inputs) {
+        dds_publication_matched_status_t m{};
+        if (subscribed.count(in.topic_name) &&
+            (dds_get_publication_matched_status(in.writer.get(), &m) != DDS_RETCODE_OK || m.current_count == 0))
+          unmatched.push_back(in.port + " (" + in.topic_name + ")");
+      }
+      if (unmatched.empty() || std::chrono::steady_clock::now() >= deadline) return unmatched;
+      rt.spin(0.005);
+    }
+  }
+
+  // Publish `count` samples made from json (a function of the type's zero sample as JSON).
+  template <class MakeJson>
+  void publish(int count, MakeJson&& make_json) {
+    for (Input& in : inputs) {
+      std::vector<std::byte> zero(in.type->descriptor->m_size);
+      const Json shape = in.type->to_json(zero.data());
+      const Json json = make_json(shape);
+      for (int i = 0; i < count; ++i) {
+        std::vector<std::byte> storage(in.type->descriptor->m_size);
+        in.type->from_json(json, storage.data());
+        dds_write(in.writer.get(), storage.data());
+        dds_sample_free(storage.data(), in.type->descriptor, DDS_FREE_CONTENTS);
+      }
+    }
+  }
+};
+
+// One instance of the type under test, alone in an isolated runtime, with writers for every
+// port it reads.
+struct KitRun {
+  TempDir dir;
+  host::Deployment dep;
+  host::Runtime rt;
+  InputWriters writers;
+
+  KitRun(const host::Registry& registry, const beckon_type_desc& d)
+      : dep(base_deployment(registry, d, dir)), rt(dep, options()), writers(rt.participant(), dep) {
+    rt.start_executor(kInstance);
+  }
+  static host::Runtime::Options options() {
+    host::Runtime::Options o;
+    o.log_level = BECKON_LOG_ERROR;
+    o.isolated = true;
+    return o;
+  }
+  // Configures and activates the instance and waits until its readers hear the writers; on
+  // failure says why in r.
+  bool bring_up(CheckResult& r) {
+    if (rt.transition(kInstance, Transition::configure) != Outcome::success ||
+        rt.transition(kInstance, Transition::activate) != Outcome::success) {
+      r.passed = false;
+      r.detail = "could not bring the instance up (" + status_text(rt) + ")";
+      return false;
+    }
+    if (const std::vector<std::string> unmatched = writers.wait_matched(rt, 10.0); !unmatched.empty()) {
+      r.passed = false;
+      r.detail = "no reader of the instance matched a writer with the port's QoS within 10 s:";
+      for (const std::string& port : unmatched) r.detail += " " + port;
+      return false;
+    }
+    return true;
+  }
+};
+
 CheckResult check_lifecycle(const host::Registry& registry, const beckon_type_desc& d) {
   CheckResult r{"lifecycle x10", true, ""};
-  TempDir dir;
-  host::Runtime::Options options;
-  options.log_level = BECKON_LOG_ERROR;
-  options.isolated = true;
-  host::Runtime rt(base_deployment(registry, d, dir), options);
-  rt.start_executor(kInstance);
+  KitRun run(registry, d);
+  host::Runtime& rt = run.rt;
   const Transition cycle[] = {Transition::configure, Transition::activate, Transition::deactivate, Transition::cleanup};
   for (int round = 1; round <= 10 && r.passed; ++round) {
     for (const Transition t : cycle) {
@@ -229,48 +344,6 @@ CheckResult check_lifecycle(const host::Registry& registry, const beckon_type_de
   return r;
 }
 
-// Writers for every port the plugin reads, with the QoS the plugin's reader gets.
-struct InputWriters {
-  struct Input {
-    const TypeSupport* type;
-    host::Entity topic;
-    host::Entity writer;
-    std::string port;
-    bool command;
-  };
-  std::vector<Input> inputs;
-
-  InputWriters(dds_entity_t participant, const host::Deployment& dep) {
-    for (const host::ResolvedPort& p : dep.instances.front().ports) {
-      if (p.direction != BECKON_READS) continue;
-      const TypeSupport* type = find_type(p.type_name);
-      if (!type) continue;
-      Input in{type, host::Entity(dds_create_topic(participant, type->descriptor, p.topic.c_str(), nullptr, nullptr)), {},
-               p.port, p.qos_class == BECKON_QOS_COMMAND};
-      const host::QosPtr q = host::make_qos(p.qos_class);
-      dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
-      in.writer = host::Entity(dds_create_writer(participant, in.topic.get(), q.get(), nullptr));
-      inputs.push_back(std::move(in));
-    }
-  }
-
-  // Publish `count` samples made from json (a function of the type's zero sample as JSON).
-  template <class MakeJson>
-  void publish(int count, MakeJson&& make_json) {
-    for (Input& in : inputs) {
-      std::vector<std::byte> zero(in.type->descriptor->m_size);
-      const Json shape = in.type->to_json(zero.data());
-      const Json json = make_json(shape);
-      for (int i = 0; i < count; ++i) {
-        std::vector<std::byte> storage(in.type->descriptor->m_size);
-        in.type->from_json(json, storage.data());
-        dds_write(in.writer.get(), storage.data());
-        dds_sample_free(storage.data(), in.type->descriptor, DDS_FREE_CONTENTS);
-      }
-    }
-  }
-};
-
 // Zero numbers become NaN, strings become long garbage: what a broken sender might send.
 Json hostile(const Json& shape) {
   switch (shape.type()) {
@@ -294,21 +367,10 @@ Json hostile(const Json& shape) {
 
 CheckResult check_pending_input(const host::Registry& registry, const beckon_type_desc& d) {
   CheckResult r{"deactivate with pending input", true, ""};
-  TempDir dir;
-  const host::Deployment dep = base_deployment(registry, d, dir);
-  host::Runtime::Options options;
-  options.log_level = BECKON_LOG_ERROR;
-  options.isolated = true;
-  host::Runtime rt(dep, options);
-  rt.start_executor(kInstance);
-  InputWriters writers(rt.participant(), dep);
-  if (rt.transition(kInstance, Transition::configure) != Outcome::success ||
-      rt.transition(kInstance, Transition::activate) != Outcome::success) {
-    r.passed = false;
-    r.detail = "could not bring the instance up (" + status_text(rt) + ")";
-    return r;
-  }
-  rt.spin(0.05);  // let readers match
+  KitRun run(registry, d);
+  host::Runtime& rt = run.rt;
+  InputWriters& writers = run.writers;
+  if (!run.bring_up(r)) return r;
   writers.publish(20, [](const Json& shape) { return shape; });
   const Outcome down = rt.transition(kInstance, Transition::deactivate);
   rt.spin(0.05);
@@ -331,26 +393,15 @@ CheckResult check_pending_input(const host::Registry& registry, const beckon_typ
 
 CheckResult check_hostile_input(const host::Registry& registry, const beckon_type_desc& d) {
   CheckResult r{"hostile input contained", true, ""};
-  TempDir dir;
-  const host::Deployment dep = base_deployment(registry, d, dir);
-  host::Runtime::Options options;
-  options.log_level = BECKON_LOG_ERROR;
-  options.isolated = true;
-  host::Runtime rt(dep, options);
-  rt.start_executor(kInstance);
-  InputWriters writers(rt.participant(), dep);
+  KitRun run(registry, d);
+  host::Runtime& rt = run.rt;
+  InputWriters& writers = run.writers;
   // Watch the health topic as any monitoring tool would.
   host::Entity health_topic(dds_create_topic(rt.participant(), &beckon_msg_Health_desc, host::kHealthTopic, nullptr, nullptr));
   const host::QosPtr hq = host::make_qos(BECKON_QOS_STATE);
   dds_qset_history(hq.get(), DDS_HISTORY_KEEP_LAST, 100);
   host::Entity health_reader(dds_create_reader(rt.participant(), health_topic.get(), hq.get(), nullptr));
-  if (rt.transition(kInstance, Transition::configure) != Outcome::success ||
-      rt.transition(kInstance, Transition::activate) != Outcome::success) {
-    r.passed = false;
-    r.detail = "could not bring the instance up (" + status_text(rt) + ")";
-    return r;
-  }
-  rt.spin(0.05);
+  if (!run.bring_up(r)) return r;
   const int kSamples = 5;
   writers.publish(kSamples, hostile);
   rt.spin(0.2);
