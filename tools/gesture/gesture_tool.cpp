@@ -216,6 +216,7 @@ int main(int argc, char** argv) {
       app, "train",
       "--format msr-action3d DIR -o DB [--actions FILE] [--subjects 1,3,...] [--features F] [--origin J]\n"
       "       beckon gesture train --format recording FILE... --label LABEL -o DB [--append] [--whole]",
+      "Makes a template database for gesture.dtw from skeleton clips or recordings.\n"
       "msr-action3d: one template per clip of DIR, labelled with the action's name (high_arm_wave, ...);\n"
       "  --actions keeps the actions of an ActionSet file, --subjects those subjects.\n"
       "recording: templates from Skeleton samples recorded with `beckon record`: each gesture the\n"
@@ -236,10 +237,10 @@ int main(int argc, char** argv) {
   int variants = 5;
   CLI::App* synthetic_cmd = cli::subcommand(
       app, "synthetic", "-o DB [--variants N]",
-      "Writes a template database of the synthetic gestures scenarios can show (high_arm_wave,\n"
-      "forward_punch, horizontal_arm_wave, side_boxing): variants 0..N-1 of each, segmented between resting\n"
-      "poses as gesture.dtw segments a live stream. Scenario events use variant 7 unless they say otherwise,\n"
-      "so they are never one of the templates.");
+      "Writes the template database of the synthetic gestures scenarios show.\n"
+      "The gestures are high_arm_wave, forward_punch, horizontal_arm_wave and side_boxing: variants 0..N-1\n"
+      "of each, segmented between resting poses as gesture.dtw segments a live stream. Scenario events\n"
+      "use variant 7 unless they say otherwise, so they are never one of the templates.");
   synthetic_cmd->add_option("-o,--output", synthetic_output, "the database to write")->type_name("DB")->required();
   synthetic_cmd->add_option("--variants", variants, "variants of each gesture")->check(cli::between(1, 100));
 

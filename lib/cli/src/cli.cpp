@@ -2,11 +2,43 @@
 
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
 namespace beckon::cli {
 namespace {
+
+// What each sub-command does, as given to subcommand(): its description starts with the usage
+// (which may take several lines), so the parent's list takes the summary from here.
+std::map<const CLI::App*, std::string>& summaries() {
+  static std::map<const CLI::App*, std::string> by_command;
+  return by_command;
+}
+
+// The first sentence of a text (up to ". ", ":" at a line's end, or the end), its lines joined,
+// cut at a word before 80 characters.
+std::string first_sentence(const std::string& text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const bool last = i + 1 == text.size() || text[i + 1] == ' ' || text[i + 1] == '\n';
+    if (c == '\n') {
+      if (!out.empty() && out.back() == ':') break;
+      out += ' ';
+      continue;
+    }
+    out += c;
+    if (c == '.' && last) break;
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == ':')) out.pop_back();
+  constexpr std::size_t kWidth = 80;
+  if (out.size() > kWidth) {
+    const std::size_t cut = out.rfind(' ', kWidth - 4);
+    out = out.substr(0, cut == std::string::npos ? kWidth - 4 : cut) + " ...";
+  }
+  return out;
+}
 
 // CLI11's help, with the usage line written by the command itself (the first line of its
 // description) instead of CLI11's generic "Usage: NAME [OPTIONS]".
@@ -14,11 +46,11 @@ class Formatter : public CLI::Formatter {
  public:
   Formatter() { label("OPTIONS", "options"); }
   std::string make_usage(const CLI::App*, std::string) const override { return {}; }
-  // A sub-command in its parent's list: its name and the first line of what it does.
+  // A sub-command in its parent's list: its name and the first sentence of what it does, on one
+  // line.
   std::string make_subcommand(const CLI::App* sub) const override {
-    std::string text = sub->get_description();
-    if (text.rfind("usage:", 0) == 0) text = text.find('\n') == std::string::npos ? "" : text.substr(text.find('\n') + 1);
-    text = text.substr(0, text.find('\n'));
+    const auto summary = summaries().find(sub);
+    const std::string text = first_sentence(summary != summaries().end() ? summary->second : sub->get_description());
     std::ostringstream out;
     CLI::detail::format_help(out, sub->get_display_name(true), text, column_width_);
     return out.str();
@@ -80,6 +112,7 @@ Command::Command(const std::string& name, const std::string& usage, const std::s
 CLI::App* subcommand(CLI::App& parent, const std::string& word, const std::string& usage, const std::string& summary) {
   CLI::App* sub = parent.add_subcommand(word, summary);
   set_up(*sub, full_name(parent) + " " + word, usage, summary);
+  summaries()[sub] = summary;
   return sub;
 }
 
