@@ -45,6 +45,7 @@ struct MemoryFile {
   static sf_count_t read(void* out, sf_count_t count, void* self) {
     auto* m = static_cast<MemoryFile*>(self);
     const sf_count_t n = std::clamp<sf_count_t>(count, 0, length(self) - m->pos);
+    if (n == 0) return 0;  // an empty file's span has no data() to copy from
     std::memcpy(out, m->bytes.data() + m->pos, static_cast<std::size_t>(n));
     m->pos += n;
     return n;
