@@ -118,6 +118,10 @@ beckon_library_test(unit_scenario test_scenario.cpp beckon_scenario beckon::gest
 beckon_library_test(unit_rooms test_rooms.cpp interpreter_core beckon_host)
 # backend.navigation_sim's core: occupancy maps and paths (no DDS).
 beckon_library_test(unit_occupancy test_occupancy.cpp beckon::nav beckon_host)
+# Charlie's byte API (seed 004): encoder and decoder, no network.
+beckon_library_test(unit_charlie test_charlie.cpp beckon::charlie)
+# Seed 004's 3-vote, hand sequences and state machine (the shipped configs/charlie table).
+beckon_library_test(unit_handsequence test_handsequence.cpp beckon::handsequence)
 # fusion.interpreter's decisions on sentences of scitos.gram (no DDS).
 beckon_library_test(unit_interpreter test_interpreter.cpp interpreter_core beckon_grammar)
 # backend.scitos's motor safety (no DDS).

@@ -1,0 +1,254 @@
+// Seed 004's command layer (lib/handsequence): the 3-vote, sequences of one hand, and every
+// transition of the shipped state machine (configs/charlie/handsequence.yaml).
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "beckon/handsequence/machine.hpp"
+#include "beckon/text/diagnostic.hpp"
+
+namespace beckon::handsequence {
+namespace {
+
+const std::string kShipped = std::string(BECKON_SOURCE_DIR) + "/configs/charlie/handsequence.yaml";
+
+// Feeds classifications 0.1 s apart, as a 10 Hz classifier would.
+struct Person {
+  Sequencer machine;
+  double t = 0;
+  std::vector<Event> events;
+
+  explicit Person(Machine m) : machine(std::move(m)) {}
+  // One confirmed pose: three identical classifications, then one empty vote (hand relaxed)
+  // so the next pose, even the same one, counts again.
+  void pose(Hand hand, const std::string& name, Zone zone = Zone::command, double height = 1.0) {
+    for (int i = 0; i < 3; ++i) frame(hand, name, zone, height);
+    for (int i = 0; i < 3; ++i) frame(hand, "", zone, height);
+  }
+  void frame(Hand hand, const std::string& name, Zone zone = Zone::command, double height = 1.0) {
+    t += 0.1;
+    if (auto e = machine.observe(t, hand, name, zone, height)) events.push_back(*e);
+  }
+  std::vector<std::string> actions() const {
+    std::vector<std::string> out;
+    for (const Event& e : events) out.push_back(e.action);
+    return out;
+  }
+};
+
+Person unlocked() {
+  Person p(load(kShipped));
+  for (const char* name : {"five", "victory", "five"}) p.pose(Hand::left, name);
+  EXPECT_EQ(p.machine.state(), "ON");
+  p.events.clear();
+  return p;
+}
+
+TEST(Voter, TheMostFrequentOfThree) {
+  Voter v;
+  EXPECT_FALSE(v.add("five"));
+  EXPECT_FALSE(v.add("one"));
+  EXPECT_EQ(v.add("five"), "five");
+  EXPECT_FALSE(v.add("a"));
+  EXPECT_FALSE(v.add("b"));
+  EXPECT_EQ(v.add("c"), "") << "three different classifications confirm nothing";
+  v.add("x");
+  v.add("");
+  EXPECT_EQ(v.add(""), "") << "mostly no pose is no pose";
+}
+
+// Every transition of the shipped machine, from each of its from-states.
+TEST(HandSequence, EveryShippedTransitionFires) {
+  struct Step {
+    std::string from;
+    Hand hand;
+    Zone zone;
+    std::vector<std::string> sequence;
+    std::string to;
+    std::string action;
+  };
+  // How to reach each state from ON.
+  const auto reach = [](Person& p, const std::string& state) {
+    if (state == "FORWARD") p.pose(Hand::right, "five");
+    if (state == "FORWARD_LEFT") p.pose(Hand::right, "five"), p.pose(Hand::left, "five");
+    if (state == "FORWARD_RIGHT") p.pose(Hand::right, "five"), p.pose(Hand::left, "victory");
+    if (state == "TURN_LEFT") p.pose(Hand::left, "one");
+    if (state == "TURN_RIGHT") p.pose(Hand::right, "one");
+    if (state == "TILT") p.pose(Hand::left, "victory", Zone::above_neck);
+    ASSERT_EQ(p.machine.state(), state);
+    p.events.clear();
+  };
+  std::vector<Step> steps{
+      {"ON", Hand::left, Zone::command, {"five", "victory", "five"}, "OFF", "stop"},
+      {"ON", Hand::right, Zone::command, {"five"}, "FORWARD", "forward"},
+      {"ON", Hand::left, Zone::command, {"one"}, "TURN_LEFT", "turn_left"},
+      {"ON", Hand::right, Zone::command, {"one"}, "TURN_RIGHT", "turn_right"},
+      {"ON", Hand::left, Zone::above_neck, {"victory"}, "TILT", ""},
+      {"FORWARD", Hand::left, Zone::command, {"five"}, "FORWARD_LEFT", "forward_left"},
+      {"FORWARD", Hand::left, Zone::command, {"victory"}, "FORWARD_RIGHT", "forward_right"},
+      {"FORWARD_RIGHT", Hand::left, Zone::command, {"five"}, "FORWARD_LEFT", "forward_left"},
+      {"FORWARD_LEFT", Hand::left, Zone::command, {"victory"}, "FORWARD_RIGHT", "forward_right"},
+  };
+  for (const char* s : {"FORWARD_LEFT", "FORWARD_RIGHT", "TURN_LEFT", "TURN_RIGHT"})
+    steps.push_back({s, Hand::right, Zone::command, {"five"}, "FORWARD", "forward"});
+  for (const char* s :
+       {"ON", "FORWARD", "FORWARD_LEFT", "FORWARD_RIGHT", "TURN_LEFT", "TURN_RIGHT", "TILT"})
+    for (const Hand hand : {Hand::left, Hand::right})
+      for (const Zone zone : {Zone::command, Zone::above_neck})
+        steps.push_back({s, hand, zone, {"closed"}, "ON", "stop"});
+  for (const Step& step : steps) {
+    Person p = unlocked();
+    reach(p, step.from);
+    for (const std::string& pose : step.sequence) p.pose(step.hand, pose, step.zone);
+    const std::string what =
+        step.from + " --" + name(step.hand) + " " + name(step.zone) + "--> " + step.to;
+    EXPECT_EQ(p.machine.state(), step.to) << what;
+    ASSERT_EQ(p.events.size(), 1u) << what;
+    EXPECT_EQ(p.events[0].from, step.from) << what;
+    EXPECT_EQ(p.events[0].action, step.action) << what;
+    EXPECT_EQ(p.events[0].sequence, step.sequence) << what;
+  }
+}
+
+TEST(HandSequence, TheUnlockNeedsItsWholeSequenceAndNothingElseMovesTheRobotWhenOff) {
+  Person p(load(kShipped));
+  for (const Hand hand : {Hand::left, Hand::right})
+    for (const char* pose : {"closed", "one", "victory", "five"})
+      for (const Zone zone : {Zone::command, Zone::above_neck}) p.pose(hand, pose, zone);
+  EXPECT_TRUE(p.events.empty()) << "a pose moved a locked robot: " << p.events.front().action;
+  EXPECT_EQ(p.machine.state(), "OFF");
+  p.pose(Hand::left, "five");
+  p.pose(Hand::left, "victory");
+  EXPECT_EQ(p.machine.pending(Hand::left), (std::vector<std::string>{"five", "victory"}));
+  p.pose(Hand::right, "five");  // the other hand does not break it
+  p.pose(Hand::left, "five");
+  EXPECT_EQ(p.machine.state(), "ON");
+}
+
+// Holding a pose counts it once; the same pose counts again only after a break.
+TEST(HandSequence, AHeldPoseCountsOnce) {
+  Person p = unlocked();
+  for (int i = 0; i < 30; ++i) p.frame(Hand::right, "five");
+  EXPECT_EQ(p.actions(), (std::vector<std::string>{"forward"}));
+  p.pose(Hand::left, "five");
+  EXPECT_EQ(p.machine.state(), "FORWARD_LEFT");
+  for (int i = 0; i < 30; ++i) p.frame(Hand::left, "five");
+  EXPECT_EQ(p.events.size(), 2u);
+}
+
+// One misclassification in three does not change the vote; two do not make a pose either way.
+TEST(HandSequence, OneWrongClassificationInThreeIsOutvoted) {
+  Person p = unlocked();
+  p.frame(Hand::right, "five");
+  p.frame(Hand::right, "closed");
+  p.frame(Hand::right, "five");
+  EXPECT_EQ(p.machine.state(), "FORWARD");
+  p.frame(Hand::right, "closed");
+  p.frame(Hand::right, "five");
+  p.frame(Hand::right, "one");
+  EXPECT_EQ(p.machine.state(), "FORWARD") << "three different classifications confirm nothing";
+}
+
+TEST(HandSequence, ARestingHandOrTheResetTimeDropsAPartialSequence) {
+  Person p = unlocked();
+  p.pose(Hand::left, "five");
+  p.pose(Hand::left, "victory");
+  ASSERT_EQ(p.machine.pending(Hand::left).size(), 2u);
+  p.frame(Hand::left, "five", Zone::rest);
+  EXPECT_TRUE(p.machine.pending(Hand::left).empty());
+  p.pose(Hand::left, "five");
+  EXPECT_EQ(p.machine.pending(Hand::left).size(), 1u);
+  p.t += 11;  // reset_s is 10 in the shipped table: five is dropped before victory joins
+  p.pose(Hand::left, "victory");
+  p.pose(Hand::left, "five");
+  EXPECT_EQ(p.machine.state(), "ON") << "five, 11 s, victory, five is not the lock";
+  EXPECT_EQ(p.machine.pending(Hand::left), (std::vector<std::string>{"five"}));
+  p.pose(Hand::left, "victory");
+  p.pose(Hand::left, "five");
+  EXPECT_EQ(p.machine.state(), "OFF") << "within the reset time it is";
+}
+
+// A pose that begins nothing is dropped, and a later tail that completes a transition fires.
+TEST(HandSequence, TheLongestTailThatCompletesATransitionFires) {
+  Person p = unlocked();
+  p.pose(Hand::left, "five");  // begins the lock
+  p.pose(Hand::left, "one");   // five one: nothing; one alone turns left
+  EXPECT_EQ(p.actions(), (std::vector<std::string>{"turn_left"}));
+}
+
+// 2 cm of hand height = 5 degrees, from where the V sign started, within 0 .. 135 degrees.
+TEST(HandSequence, TheCameraTiltFollowsTheHandsHeight) {
+  Person p = unlocked();
+  p.pose(Hand::left, "victory", Zone::above_neck, 1.50);
+  ASSERT_EQ(p.machine.state(), "TILT");
+  p.events.clear();
+  p.frame(Hand::left, "victory", Zone::above_neck, 1.50);  // the tilt starts here
+  p.frame(Hand::left, "victory", Zone::above_neck, 1.519);
+  EXPECT_TRUE(p.events.empty()) << "1.9 cm is less than a step";
+  p.frame(Hand::left, "victory", Zone::above_neck, 1.52);
+  ASSERT_EQ(p.events.size(), 1u);
+  EXPECT_EQ(p.events.back().action, "tilt");
+  EXPECT_EQ(p.events.back().tilt_degrees, 50);
+  p.frame(Hand::left, "victory", Zone::above_neck, 1.42);  // 8 cm down: 4 steps below the start
+  EXPECT_EQ(p.events.back().tilt_degrees, 25);
+  p.frame(Hand::left, "victory", Zone::above_neck, 1.00);
+  EXPECT_EQ(p.events.back().tilt_degrees, 0) << "the servo's lower limit";
+  p.frame(Hand::left, "victory", Zone::above_neck, 2.20);
+  EXPECT_EQ(p.events.back().tilt_degrees, 135)
+      << "the servo's upper limit (54 cm above the 0 degree height)";
+  p.pose(Hand::left, "closed", Zone::above_neck, 2.20);
+  EXPECT_EQ(p.machine.state(), "ON");
+  EXPECT_EQ(p.machine.tilt_degrees(), 135) << "the camera stays where it was put";
+}
+
+std::string load_error(const std::string& yaml) {
+  try {
+    parse(yaml, "m.yaml");
+  } catch (const text::DiagnosticError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(HandSequence, BadMachinesAreNamedByFileAndLine) {
+  EXPECT_NE(
+      load_error("states: [A, B]\ntransitions:\n  - {from: A, hand: left, sequence: [x], to: C}\n")
+          .find("m.yaml:3:"),
+      std::string::npos);
+  EXPECT_NE(
+      load_error("states: [A, B]\ntransitions:\n  - {from: A, hand: left, sequence: [x], to: C}\n")
+          .find("unknown state 'C'"),
+      std::string::npos);
+  EXPECT_NE(
+      load_error("states: [A]\ntransitions:\n  - {from: A, hand: middle, sequence: [x], to: A}\n")
+          .find("hand must be"),
+      std::string::npos);
+  EXPECT_NE(
+      load_error("states: [A]\ntransitions:\n  - {from: A, zone: rest, sequence: [x], to: A}\n")
+          .find("zone must be"),
+      std::string::npos);
+  EXPECT_NE(load_error("states: [A]\ntransitions:\n  - {from: A, sequence: [a, b, c, d], to: A}\n")
+                .find("1 to 3 poses"),
+            std::string::npos);
+  EXPECT_NE(load_error("states: [A]\ntransitions:\n  - {from: A, sequence: [a], to: A, speed: 3}\n")
+                .find("unknown key 'speed'"),
+            std::string::npos);
+  // One sequence beginning another for the same state and hand: the longer could never fire.
+  const std::string prefix = load_error(
+      "states: [A, B]\ntransitions:\n  - {from: A, hand: left, sequence: [a], to: B}\n"
+      "  - {from: [A, B], hand: any, sequence: [a, b], to: A}\n");
+  EXPECT_NE(prefix.find("m.yaml:4:"), std::string::npos) << prefix;
+  EXPECT_NE(prefix.find("line 3"), std::string::npos) << prefix;
+  EXPECT_EQ(
+      load_error("states: [A, B]\ntransitions:\n  - {from: A, hand: left, sequence: [a], to: B}\n"
+                 "  - {from: A, hand: right, sequence: [a, b], to: A}\n"),
+      "")
+      << "different hands do not conflict";
+  EXPECT_NE(load_error("states: [A\n").find("m.yaml:"), std::string::npos);
+  EXPECT_NO_THROW(load(kShipped));
+  EXPECT_EQ(load(kShipped).poses, (std::vector<std::string>{"closed", "five", "one", "victory"}));
+}
+
+}  // namespace
+}  // namespace beckon::handsequence
