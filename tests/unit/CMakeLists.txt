@@ -121,7 +121,7 @@ beckon_library_test(unit_occupancy test_occupancy.cpp beckon::nav beckon_host)
 # Charlie's byte API (seed 004): encoder and decoder, no network.
 beckon_library_test(unit_charlie test_charlie.cpp beckon::charlie)
 # Seed 004's 3-vote, hand sequences and state machine (the shipped configs/charlie table).
-beckon_library_test(unit_handsequence test_handsequence.cpp beckon::handsequence)
+beckon_library_test(unit_handsequence test_handsequence.cpp beckon::handsequence beckon::charlie)
 # fusion.interpreter's decisions on sentences of scitos.gram (no DDS).
 beckon_library_test(unit_interpreter test_interpreter.cpp interpreter_core beckon_grammar)
 # backend.scitos's motor safety (no DDS).

@@ -137,6 +137,19 @@ TEST(CharlieProtocol, EveryShortByteStringRoundTripsOrIsRefused) {
   EXPECT_GT(refused, 0);
 }
 
+// The state machine's actions (configs/charlie/handsequence.yaml) as Table 7's commands.
+TEST(CharlieProtocol, EachMachineActionIsItsTable7Command) {
+  EXPECT_EQ(command_for("stop"), off());
+  EXPECT_EQ(command_for("forward"), forward());
+  EXPECT_EQ(command_for("forward_left"), forward_left());
+  EXPECT_EQ(command_for("forward_right"), forward_right());
+  EXPECT_EQ(command_for("turn_left"), turn_left());
+  EXPECT_EQ(command_for("turn_right"), turn_right());
+  EXPECT_EQ(command_for("tilt", 90), tilt(90));
+  EXPECT_THROW(command_for("tilt", 150), ProtocolError);
+  EXPECT_THROW(command_for("dance"), ProtocolError);
+}
+
 TEST(CharlieProtocol, NamesOfCodes) {
   EXPECT_EQ(name(1), "forward");
   EXPECT_EQ(name(35), "tilt");

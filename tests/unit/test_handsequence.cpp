@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "beckon/charlie/protocol.hpp"
 #include "beckon/handsequence/machine.hpp"
 #include "beckon/text/diagnostic.hpp"
 
@@ -135,6 +136,12 @@ TEST(HandSequence, AHeldPoseCountsOnce) {
   EXPECT_EQ(p.machine.state(), "FORWARD_LEFT");
   for (int i = 0; i < 30; ++i) p.frame(Hand::left, "five");
   EXPECT_EQ(p.events.size(), 2u);
+  // Each pose of the lock held for 3 s (no break between them) still makes five victory five.
+  p.pose(Hand::left, "closed");
+  ASSERT_EQ(p.machine.state(), "ON");
+  for (const char* pose : {"five", "victory", "five"})
+    for (int i = 0; i < 30; ++i) p.frame(Hand::left, pose);
+  EXPECT_EQ(p.machine.state(), "OFF");
 }
 
 // One misclassification in three does not change the vote; two do not make a pose either way.
@@ -200,6 +207,42 @@ TEST(HandSequence, TheCameraTiltFollowsTheHandsHeight) {
   p.pose(Hand::left, "closed", Zone::above_neck, 2.20);
   EXPECT_EQ(p.machine.state(), "ON");
   EXPECT_EQ(p.machine.tilt_degrees(), 135) << "the camera stays where it was put";
+}
+
+// Seed 004's Experiment 4 through the shipped machine: unlock with three left-hand poses, drive
+// to the entrance, halt, tilt the camera up to the visitor's face, halt, lock. What reaches the
+// robot is exactly Table 7's commands, in order, and nothing while the hands rest between steps.
+TEST(HandSequence, Experiment4SendsExactlyItsCommands) {
+  Person p(load(kShipped));
+  const auto rest = [&] {
+    for (int i = 0; i < 20; ++i)
+      p.frame(Hand::left, "five", Zone::rest), p.frame(Hand::right, "five", Zone::rest);
+  };
+  for (const char* pose : {"five", "victory", "five"}) p.pose(Hand::left, pose);  // step 2: unlock
+  rest();
+  p.pose(Hand::right, "five");    // step 3: forward ...
+  p.pose(Hand::left, "five");     // ... bear left round the sofa ...
+  p.pose(Hand::right, "five");    // ... straight on ...
+  p.pose(Hand::left, "victory");  // ... bear right to the door
+  p.pose(Hand::right, "closed");  // halt at the entrance
+  rest();
+  p.pose(Hand::left, "victory", Zone::above_neck, 1.40);  // step 4: tilt mode
+  for (int mm = 0; mm <= 100; mm += 5)
+    p.frame(Hand::left, "victory", Zone::above_neck, 1.40 + mm / 1000.0);  // 10 cm up
+  p.pose(Hand::left, "closed", Zone::above_neck, 1.50);                    // halt
+  p.pose(Hand::left, "one");  // step 5: turn left out of the way
+  p.pose(Hand::left, "closed");
+  rest();
+  for (const char* pose : {"five", "victory", "five"}) p.pose(Hand::left, pose);  // step 6: lock
+  std::vector<std::string> sent;
+  for (const Event& e : p.events)
+    if (!e.action.empty())
+      sent.push_back(charlie::to_string(charlie::command_for(e.action, e.tilt_degrees)));
+  const std::vector<std::string> expected{"0",     "1 191", "5 63 191", "1 191", "5 191 63",
+                                          "0",     "35 50", "35 55",    "35 60", "35 65",
+                                          "35 70", "0",     "6",        "0",     "0"};
+  EXPECT_EQ(sent, expected);
+  EXPECT_EQ(p.machine.state(), "OFF");
 }
 
 std::string load_error(const std::string& yaml) {

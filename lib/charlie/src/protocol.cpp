@@ -57,6 +57,19 @@ Command motors(int left, int right) {
            static_cast<std::uint8_t>(checked_byte(right, 255, "right motor"))}};
 }
 
+Command command_for(std::string_view action, int tilt_degrees) {
+  if (action == "stop") return off();
+  if (action == "forward") return forward();
+  if (action == "forward_left") return forward_left();
+  if (action == "forward_right") return forward_right();
+  if (action == "turn_left") return turn_left();
+  if (action == "turn_right") return turn_right();
+  if (action == "tilt") return tilt(tilt_degrees);
+  throw ProtocolError(
+      "no Charlie command for the action '" + std::string(action) +
+      "' (stop, forward, forward_left, forward_right, turn_left, turn_right, tilt)");
+}
+
 std::optional<std::string_view> name(std::uint8_t code) {
   const CodeInfo* info = find(code);
   return info ? std::optional(info->name) : std::nullopt;

@@ -390,7 +390,10 @@ std::optional<Event> Sequencer::tilt(Hand hand, const std::string& pose, Zone zo
     h.tilt_origin_degrees = tilt_degrees_;
     return std::nullopt;
   }
-  const double steps = std::trunc((height_m - *h.tilt_origin_m) * 100.0 / spec->cm_per_step);
+  // Whole steps towards zero; the nudge keeps a move of exactly k steps (1.52 - 1.50 m) from
+  // landing a rounding error short of k.
+  const double moved = (height_m - *h.tilt_origin_m) * 100.0 / spec->cm_per_step;
+  const double steps = std::trunc(moved + std::copysign(1e-9, moved));
   const int degrees =
       std::clamp(h.tilt_origin_degrees + static_cast<int>(steps) * spec->degrees_per_step, 0,
                  spec->max_degrees);

@@ -73,6 +73,11 @@ Command turn_right();                 // 7
 Command tilt(int degrees);            // 35 x; ProtocolError outside 0 .. kMaxTiltDegrees
 Command motors(int left, int right);  // 5 L R; ProtocolError outside 0 .. 255
 
+// The command of a state machine action (configs/charlie/handsequence.yaml): stop, forward,
+// forward_left, forward_right, turn_left, turn_right, and tilt at tilt_degrees. ProtocolError
+// for any other action, or a tilt out of range.
+Command command_for(std::string_view action, int tilt_degrees = 0);
+
 // The name of a code ("forward"), or nullopt for a code beckon does not know.
 std::optional<std::string_view> name(std::uint8_t code);
 // How many parameter bytes follow a known code.
