@@ -38,6 +38,11 @@ BECKON_FIELDS(geometry_msgs_msg_dds__TwistStamped_, F("header", header_); F("twi
 BECKON_FIELDS(geometry_msgs_msg_dds__TwistWithCovariance_, F("twist", twist_); F("covariance", covariance_));
 BECKON_FIELDS(sensor_msgs_msg_dds__JointState_, F("header", header_); F("name", name_); F("position", position_);
               F("velocity", velocity_); F("effort", effort_));
+BECKON_FIELDS(sensor_msgs_msg_dds__PointField_, F("name", name_); F("offset", offset_); F("datatype", datatype_);
+              F("count", count_));
+BECKON_FIELDS(sensor_msgs_msg_dds__PointCloud2_, F("header", header_); F("height", height_); F("width", width_);
+              F("fields", fields_); F("is_bigendian", is_bigendian_); F("point_step", point_step_);
+              F("row_step", row_step_); F("data", data_); F("is_dense", is_dense_));
 BECKON_FIELDS(nav_msgs_msg_dds__Odometry_, F("header", header_); F("child_frame_id", child_frame_id_);
               F("pose", pose_); F("twist", twist_));
 BECKON_FIELDS(beckon_msg_KeyValue, F("key", key); F("value", value));
@@ -280,6 +285,7 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<geometry_msgs_msg_dds__Twist_>(),
       make_support<geometry_msgs_msg_dds__TwistStamped_>(),
       make_support<sensor_msgs_msg_dds__JointState_>(),
+      make_support<sensor_msgs_msg_dds__PointCloud2_>(),
       make_support<nav_msgs_msg_dds__Odometry_>(),
       make_support<beckon_msg_Utterance>(),
       make_support<beckon_msg_Intent>(),

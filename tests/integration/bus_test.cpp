@@ -88,6 +88,37 @@ TEST(Bus, EchoPubRoundTripWithType) {
   EXPECT_EQ(string_at(got[0], "text"), "") << "fields left out are empty: " << json::dump(got[0]);
 }
 
+// A depth camera's cloud in ROS 2's own type (sensor_msgs/PointCloud2) crosses processes with its
+// fields, layout and bytes intact.
+TEST(Bus, APointCloud2CrossesProcessesWithItsBytes) {
+  TempDir dir;
+  const std::string type = "sensor_msgs::msg::dds_::PointCloud2_";
+  Process echo(beckon_argv({"echo", "rt/camera/depth/points", "--type", type, "--count", "1", "--timeout", "10",
+                            "--domain", d(kDomainRoundTrip)}),
+               dir.path());
+  // 2 x 2 organised points of x, y, z float32 (datatype 7), 12 bytes each.
+  std::string data;
+  for (int i = 0; i < 48; ++i) data += (i ? "," : "") + std::to_string((i * 37) % 256);
+  const std::string cloud =
+      R"({"header":{"frame_id":"camera_depth_optical_frame"},"height":2,"width":2,)"
+      R"("fields":[{"name":"x","offset":0,"datatype":7,"count":1},{"name":"y","offset":4,"datatype":7,"count":1},)"
+      R"({"name":"z","offset":8,"datatype":7,"count":1}],"point_step":12,"row_step":24,"data":[)" +
+      data + R"(],"is_dense":false})";
+  const RunResult pub =
+      beckon({"pub", "rt/camera/depth/points", cloud, "--type", type, "--domain", d(kDomainRoundTrip)}, dir, 30);
+  EXPECT_EQ(pub.exit.code, 0) << pub.description;
+  const auto e = echo.wait(30);
+  ASSERT_TRUE(e) << echo.describe();
+  EXPECT_EQ(e->code, 0) << "echo got no cloud\n" << echo.describe() << pub.description;
+  const auto got = samples(echo);
+  ASSERT_EQ(got.size(), 1u) << echo.describe();
+  const Json sent = json::parse(cloud);
+  EXPECT_EQ(got[0]["data"], sent["data"]);
+  EXPECT_EQ(got[0]["fields"], sent["fields"]);
+  EXPECT_EQ(number_at(got[0], "row_step"), 24);
+  EXPECT_EQ(got[0]["header"]["frame_id"], "camera_depth_optical_frame");
+}
+
 // Without --type, pub takes the type from the reader it finds on the domain.
 TEST(Bus, EchoPubRoundTripTypeFromDomain) {
   TempDir dir;

@@ -179,6 +179,9 @@ void fill_sequences(std::string_view type, Json& v) {
     v["position"] = json::parse("[45.5,-0.25]");
     v["velocity"] = json::parse("[1.5]");
     v["effort"] = json::parse("[]");
+  } else if (type == "sensor_msgs::msg::dds_::PointCloud2_") {
+    v["fields"] = json::parse(R"([{"name":"x","offset":0,"datatype":7,"count":1},{"name":"rgb","offset":12,"datatype":6,"count":1}])");
+    v["data"] = json::parse("[0,1,127,128,255]");  // uint8 limits
   } else if (type == "beckon::msg::Health") {
     v["rejected"] = Json(4294967295LL);  // uint32 max
     v["heartbeat"] = Json(9007199254740993LL);
@@ -207,7 +210,7 @@ bool first_real(Json& v, std::vector<Json*>& path) {
 
 TEST(Codec, RegistryIsComplete) {
   const auto& types = all_types();
-  EXPECT_EQ(types.size(), 26u);
+  EXPECT_EQ(types.size(), 27u);
   std::set<std::string_view> names;
   for (const TypeSupport* t : types) {
     EXPECT_TRUE(names.insert(t->name).second) << "twice: " << t->name;

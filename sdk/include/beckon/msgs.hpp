@@ -58,6 +58,7 @@ BECKON_MSG_TRAITS(geometry_msgs_msg_dds__PoseStamped_, "geometry_msgs::msg::dds_
 BECKON_MSG_TRAITS(geometry_msgs_msg_dds__Twist_, "geometry_msgs::msg::dds_::Twist_");
 BECKON_MSG_TRAITS(geometry_msgs_msg_dds__TwistStamped_, "geometry_msgs::msg::dds_::TwistStamped_");
 BECKON_MSG_TRAITS(sensor_msgs_msg_dds__JointState_, "sensor_msgs::msg::dds_::JointState_");
+BECKON_MSG_TRAITS(sensor_msgs_msg_dds__PointCloud2_, "sensor_msgs::msg::dds_::PointCloud2_");
 BECKON_MSG_TRAITS(nav_msgs_msg_dds__Odometry_, "nav_msgs::msg::dds_::Odometry_");
 BECKON_MSG_TRAITS(beckon_msg_Utterance, "beckon::msg::Utterance");
 BECKON_MSG_TRAITS(beckon_msg_Intent, "beckon::msg::Intent");
