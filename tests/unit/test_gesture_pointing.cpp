@@ -448,6 +448,16 @@ TEST(HandZones, BoundariesBelongToTheMiddleZone) {
   EXPECT_STREQ(pt::to_string(pt::Zone::unknown), "unknown");
 }
 
+// Config files name zones and sides the way to_string writes them (lib/handsequence's machines).
+TEST(HandZones, NamesParseBackAndNothingElseDoes) {
+  for (const pt::Zone z : {pt::Zone::unknown, pt::Zone::above_neck, pt::Zone::neck_to_hips, pt::Zone::below_hips})
+    EXPECT_EQ(pt::parse_zone(pt::to_string(z)), z);
+  for (const pt::Side side : {pt::Side::left, pt::Side::right}) EXPECT_EQ(pt::parse_side(pt::to_string(side)), side);
+  EXPECT_FALSE(pt::parse_zone("command"));
+  EXPECT_FALSE(pt::parse_zone(""));
+  EXPECT_FALSE(pt::parse_side("Left"));
+}
+
 TEST(HandZones, HipsFromHipCentreOrBothHips) {
   pt::Body b = standing({0, 0, 0});
   b.hip_center = {};  // not tracked

@@ -23,11 +23,13 @@ struct Person {
   explicit Person(Machine m) : machine(std::move(m)) {}
   // One confirmed pose: three identical classifications, then one empty vote (hand relaxed)
   // so the next pose, even the same one, counts again.
-  void pose(Hand hand, const std::string& name, Zone zone = Zone::command, double height = 1.0) {
+  void pose(Hand hand, const std::string& name, Zone zone = Zone::neck_to_hips,
+            double height = 1.0) {
     for (int i = 0; i < 3; ++i) frame(hand, name, zone, height);
     for (int i = 0; i < 3; ++i) frame(hand, "", zone, height);
   }
-  void frame(Hand hand, const std::string& name, Zone zone = Zone::command, double height = 1.0) {
+  void frame(Hand hand, const std::string& name, Zone zone = Zone::neck_to_hips,
+             double height = 1.0) {
     t += 0.1;
     if (auto e = machine.observe(t, hand, name, zone, height)) events.push_back(*e);
   }
@@ -81,29 +83,34 @@ TEST(HandSequence, EveryShippedTransitionFires) {
     p.events.clear();
   };
   std::vector<Step> steps{
-      {"ON", Hand::left, Zone::command, {"five", "victory", "five"}, "OFF", "stop"},
-      {"ON", Hand::right, Zone::command, {"five"}, "FORWARD", "forward"},
-      {"ON", Hand::left, Zone::command, {"one"}, "TURN_LEFT", "turn_left"},
-      {"ON", Hand::right, Zone::command, {"one"}, "TURN_RIGHT", "turn_right"},
+      {"ON", Hand::left, Zone::neck_to_hips, {"five", "victory", "five"}, "OFF", "stop"},
+      {"ON", Hand::right, Zone::neck_to_hips, {"five"}, "FORWARD", "forward"},
+      {"ON", Hand::left, Zone::neck_to_hips, {"one"}, "TURN_LEFT", "turn_left"},
+      {"ON", Hand::right, Zone::neck_to_hips, {"one"}, "TURN_RIGHT", "turn_right"},
       {"ON", Hand::left, Zone::above_neck, {"victory"}, "TILT", ""},
-      {"FORWARD", Hand::left, Zone::command, {"five"}, "FORWARD_LEFT", "forward_left"},
-      {"FORWARD", Hand::left, Zone::command, {"victory"}, "FORWARD_RIGHT", "forward_right"},
-      {"FORWARD_RIGHT", Hand::left, Zone::command, {"five"}, "FORWARD_LEFT", "forward_left"},
-      {"FORWARD_LEFT", Hand::left, Zone::command, {"victory"}, "FORWARD_RIGHT", "forward_right"},
+      {"FORWARD", Hand::left, Zone::neck_to_hips, {"five"}, "FORWARD_LEFT", "forward_left"},
+      {"FORWARD", Hand::left, Zone::neck_to_hips, {"victory"}, "FORWARD_RIGHT", "forward_right"},
+      {"FORWARD_RIGHT", Hand::left, Zone::neck_to_hips, {"five"}, "FORWARD_LEFT", "forward_left"},
+      {"FORWARD_LEFT",
+       Hand::left,
+       Zone::neck_to_hips,
+       {"victory"},
+       "FORWARD_RIGHT",
+       "forward_right"},
   };
   for (const char* s : {"FORWARD_LEFT", "FORWARD_RIGHT", "TURN_LEFT", "TURN_RIGHT"})
-    steps.push_back({s, Hand::right, Zone::command, {"five"}, "FORWARD", "forward"});
+    steps.push_back({s, Hand::right, Zone::neck_to_hips, {"five"}, "FORWARD", "forward"});
   for (const char* s :
        {"ON", "FORWARD", "FORWARD_LEFT", "FORWARD_RIGHT", "TURN_LEFT", "TURN_RIGHT", "TILT"})
     for (const Hand hand : {Hand::left, Hand::right})
-      for (const Zone zone : {Zone::command, Zone::above_neck})
+      for (const Zone zone : {Zone::neck_to_hips, Zone::above_neck})
         steps.push_back({s, hand, zone, {"closed"}, "ON", "stop"});
   for (const Step& step : steps) {
     Person p = unlocked();
     reach(p, step.from);
     for (const std::string& pose : step.sequence) p.pose(step.hand, pose, step.zone);
-    const std::string what =
-        step.from + " --" + name(step.hand) + " " + name(step.zone) + "--> " + step.to;
+    const std::string what = step.from + " --" + pointing::to_string(step.hand) + " " +
+                             pointing::to_string(step.zone) + "--> " + step.to;
     EXPECT_EQ(p.machine.state(), step.to) << what;
     ASSERT_EQ(p.events.size(), 1u) << what;
     EXPECT_EQ(p.events[0].from, step.from) << what;
@@ -116,7 +123,7 @@ TEST(HandSequence, TheUnlockNeedsItsWholeSequenceAndNothingElseMovesTheRobotWhen
   Person p(load(kShipped));
   for (const Hand hand : {Hand::left, Hand::right})
     for (const char* pose : {"closed", "one", "victory", "five"})
-      for (const Zone zone : {Zone::command, Zone::above_neck}) p.pose(hand, pose, zone);
+      for (const Zone zone : {Zone::neck_to_hips, Zone::above_neck}) p.pose(hand, pose, zone);
   EXPECT_TRUE(p.events.empty()) << "a pose moved a locked robot: " << p.events.front().action;
   EXPECT_EQ(p.machine.state(), "OFF");
   p.pose(Hand::left, "five");
@@ -162,7 +169,10 @@ TEST(HandSequence, ARestingHandOrTheResetTimeDropsAPartialSequence) {
   p.pose(Hand::left, "five");
   p.pose(Hand::left, "victory");
   ASSERT_EQ(p.machine.pending(Hand::left).size(), 2u);
-  p.frame(Hand::left, "five", Zone::rest);
+  p.frame(Hand::left, "five", Zone::below_hips);
+  EXPECT_TRUE(p.machine.pending(Hand::left).empty());
+  p.pose(Hand::left, "five");
+  p.frame(Hand::left, "five", Zone::unknown);  // joints lost: the hand counts as resting
   EXPECT_TRUE(p.machine.pending(Hand::left).empty());
   p.pose(Hand::left, "five");
   EXPECT_EQ(p.machine.pending(Hand::left).size(), 1u);
@@ -216,7 +226,7 @@ TEST(HandSequence, Experiment4SendsExactlyItsCommands) {
   Person p(load(kShipped));
   const auto rest = [&] {
     for (int i = 0; i < 20; ++i)
-      p.frame(Hand::left, "five", Zone::rest), p.frame(Hand::right, "five", Zone::rest);
+      p.frame(Hand::left, "five", Zone::below_hips), p.frame(Hand::right, "five", Zone::below_hips);
   };
   for (const char* pose : {"five", "victory", "five"}) p.pose(Hand::left, pose);  // step 2: unlock
   rest();
@@ -268,7 +278,8 @@ TEST(HandSequence, BadMachinesAreNamedByFileAndLine) {
           .find("hand must be"),
       std::string::npos);
   EXPECT_NE(
-      load_error("states: [A]\ntransitions:\n  - {from: A, zone: rest, sequence: [x], to: A}\n")
+      load_error(
+          "states: [A]\ntransitions:\n  - {from: A, zone: below_hips, sequence: [x], to: A}\n")
           .find("zone must be"),
       std::string::npos);
   EXPECT_NE(load_error("states: [A]\ntransitions:\n  - {from: A, sequence: [a, b, c, d], to: A}\n")

@@ -12,28 +12,15 @@
 
 namespace beckon::handsequence {
 
-const char* name(Hand hand) { return hand == Hand::left ? "left" : "right"; }
-const char* name(Zone zone) {
-  switch (zone) {
-    case Zone::above_neck:
-      return "above_neck";
-    case Zone::command:
-      return "command";
-    case Zone::rest:
-      return "rest";
-  }
-  return "?";
-}
-std::optional<Hand> hand_from(const std::string& text) {
-  if (text == "left") return Hand::left;
-  if (text == "right") return Hand::right;
-  return std::nullopt;
-}
-std::optional<Zone> zone_from(const std::string& text) {
-  for (const Zone z : {Zone::above_neck, Zone::command, Zone::rest})
-    if (text == name(z)) return z;
-  return std::nullopt;
-}
+using pointing::parse_side;
+using pointing::parse_zone;
+using pointing::to_string;
+
+namespace {
+// Poses count above the neck and between neck and hips; below the hips, or where the zone is
+// unknown, a hand rests.
+bool counts(Zone zone) { return zone == Zone::above_neck || zone == Zone::neck_to_hips; }
+}  // namespace
 
 std::optional<std::string> Voter::add(const std::string& label) {
   window_[static_cast<std::size_t>(count_++)] = label;
@@ -109,7 +96,7 @@ std::optional<Tilt> read_tilt(Reader& r, const YAML::Node& node) {
       "tilt");
   Tilt t;
   if (node["hand"]) {
-    const auto hand = hand_from(r.scalar(node["hand"], "tilt hand"));
+    const auto hand = parse_side(r.scalar(node["hand"], "tilt hand"));
     if (!hand) r.error(node["hand"], "tilt hand must be left or right");
     t.hand = hand.value_or(Hand::left);
   }
@@ -118,9 +105,9 @@ std::optional<Tilt> read_tilt(Reader& r, const YAML::Node& node) {
   else
     t.pose = r.scalar(node["pose"], "tilt pose");
   if (node["zone"]) {
-    const auto zone = zone_from(r.scalar(node["zone"], "tilt zone"));
-    if (!zone || *zone == Zone::rest)
-      r.error(node["zone"], "tilt zone must be above_neck or command");
+    const auto zone = parse_zone(r.scalar(node["zone"], "tilt zone"));
+    if (!zone || !counts(*zone))
+      r.error(node["zone"], "tilt zone must be above_neck or neck_to_hips");
     t.zone = zone.value_or(Zone::above_neck);
   }
   if (node["cm_per_step"]) t.cm_per_step = r.number(node["cm_per_step"], "cm_per_step", 0.1, 100.0);
@@ -241,17 +228,17 @@ Machine parse(const std::string& yaml, const std::string& file_name) {
       if (node["hand"]) {
         const std::string hand = r.scalar(node["hand"], "hand");
         if (hand != "any") {
-          t.hand = hand_from(hand);
+          t.hand = parse_side(hand);
           if (!t.hand) r.error(node["hand"], "hand must be left, right or any, not '" + hand + "'");
         }
       }
       if (node["zone"]) {
         const std::string zone = r.scalar(node["zone"], "zone");
         if (zone != "any") {
-          t.zone = zone_from(zone);
-          if (!t.zone || *t.zone == Zone::rest)
+          t.zone = parse_zone(zone);
+          if (!t.zone || !counts(*t.zone))
             r.error(node["zone"],
-                    "zone must be above_neck, command or any (poses in the rest zone never count), "
+                    "zone must be above_neck, neck_to_hips or any (a hand below the hips rests), "
                     "not '" +
                         zone + "'");
         }
@@ -310,7 +297,7 @@ std::optional<Event> Sequencer::observe(double t, Hand hand, const std::string& 
   HandState& h = hands_[index(hand)];
   if (machine_.reset_s > 0 && !h.sequence.empty() && t - h.last_t > machine_.reset_s)
     h.sequence.clear();
-  if (zone == Zone::rest) {  // a resting hand drops what it had begun
+  if (!counts(zone)) {  // a resting hand drops what it had begun
     h.sequence.clear();
     h.last.clear();
     h.voter.clear();

@@ -97,6 +97,18 @@ std::optional<AngleVector> parse_angle_vector(std::string_view text) {
   return std::nullopt;
 }
 
+std::optional<Side> parse_side(std::string_view text) {
+  if (text == "left") return Side::left;
+  if (text == "right") return Side::right;
+  return std::nullopt;
+}
+
+std::optional<Zone> parse_zone(std::string_view text) {
+  for (const Zone zone : {Zone::unknown, Zone::above_neck, Zone::neck_to_hips, Zone::below_hips})
+    if (text == to_string(zone)) return zone;
+  return std::nullopt;
+}
+
 const char* to_string(Zone zone) {
   switch (zone) {
     case Zone::above_neck:

@@ -2,11 +2,11 @@
 //  - a pose counts only when the most frequent of three consecutive classifications of a hand
 //    confirms it (Voter);
 //  - confirmed poses of one hand in one zone form a sequence of one to three; holding a pose adds
-//    it once; the same pose again needs a break (another pose, no pose, the rest zone) in between;
+//    it once; the same pose again needs a break (another pose, no pose, a resting hand) in between;
 //  - a state machine read from YAML fires the transition whose from-states hold the current
 //    state and whose hand, zone and sequence match, and emits its action.
 // No time limit between the poses of a sequence (the seed), but a partial sequence is dropped
-// after reset_s seconds without a new pose, and when the hand goes to the rest zone.
+// after reset_s seconds without a new pose, and when the hand rests (below the hips).
 #pragma once
 
 #include <array>
@@ -15,17 +15,15 @@
 #include <string>
 #include <vector>
 
+#include "beckon/pointing/pointing.hpp"
+
 namespace beckon::handsequence {
 
-enum class Hand { left, right };
-// Where the hand is (seed 004, section 2.4.3): above the neck (camera), between neck and hips
-// (commands), below the hips (resting).
-enum class Zone { above_neck, command, rest };
-
-const char* name(Hand hand);
-const char* name(Zone zone);
-std::optional<Hand> hand_from(const std::string& text);
-std::optional<Zone> zone_from(const std::string& text);
+// A hand and where it is (seed 004, section 2.4.3), as lib/pointing finds them from a skeleton:
+// above the neck (camera), between neck and hips (commands), below the hips (resting). A hand
+// whose zone is unknown counts as resting.
+using Hand = pointing::Side;
+using Zone = pointing::Zone;
 
 // The most frequent of three consecutive classifications (seed 004, section 3.4). add() returns
 // the winner every third classification, or an empty string when the three differ (or the
@@ -56,7 +54,7 @@ struct Tilt {
 struct Transition {
   std::vector<std::string> from;  // states; "*" is every state but the initial one
   std::optional<Hand> hand;       // empty: either hand
-  std::optional<Zone> zone;       // empty: above the neck or the command zone (never rest)
+  std::optional<Zone> zone;       // empty: above the neck or between neck and hips
   std::vector<std::string> sequence;
   std::string to;
   std::string action;  // empty: no robot command (the seed's ON/Halt is host side)

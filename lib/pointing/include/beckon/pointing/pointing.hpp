@@ -48,6 +48,7 @@ struct Body {
 
 enum class Side { left, right };
 const char* to_string(Side side);  // "left", "right"
+std::optional<Side> parse_side(std::string_view text);  // "left" / "right"; nullopt otherwise
 
 // Which vector gives the ground-plane angle (seed 000: shoulder-hand worked better).
 enum class AngleVector { shoulder_hand, elbow_hand };
@@ -59,6 +60,7 @@ std::optional<AngleVector> parse_angle_vector(std::string_view text);
 // the hips, or unknown when a joint needed is missing, below min_confidence or not finite.
 enum class Zone { unknown, above_neck, neck_to_hips, below_hips };
 const char* to_string(Zone zone);  // "unknown", "above_neck", "neck_to_hips", "below_hips"
+std::optional<Zone> parse_zone(std::string_view text);  // the names to_string gives
 
 struct Options {
   double min_confidence = 0.5;  // joints below it count as missing
