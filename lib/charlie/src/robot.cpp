@@ -1,8 +1,10 @@
 #include "beckon/charlie/robot.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include "beckon/files/files.hpp"
@@ -57,7 +59,7 @@ void Robot::step(double dt) {
     const double yaw = pose_.yaw + w * dt;
     pose_.x += v / w * (std::sin(yaw) - std::sin(pose_.yaw));
     pose_.y -= v / w * (std::cos(yaw) - std::cos(pose_.yaw));
-    pose_.yaw = std::remainder(yaw, 2 * M_PI);
+    pose_.yaw = std::remainder(yaw, 2 * std::numbers::pi);
   }
 }
 

@@ -307,13 +307,12 @@ std::optional<Event> Sequencer::observe(double t, Hand hand, const std::string& 
   std::optional<Event> tilted = tilt(hand, pose, zone, height_m);
   const std::optional<std::string> vote = h.voter.add(pose);
   if (vote) {
-    if (std::optional<Event> fired = confirmed(t, hand, *vote, zone, height_m)) return fired;
+    if (std::optional<Event> fired = confirmed(t, hand, *vote, zone)) return fired;
   }
   return tilted;
 }
 
-std::optional<Event> Sequencer::confirmed(double t, Hand hand, const std::string& pose, Zone zone,
-                                          double) {
+std::optional<Event> Sequencer::confirmed(double t, Hand hand, const std::string& pose, Zone zone) {
   HandState& h = hands_[index(hand)];
   if (pose.empty()) {  // no pose: a break, so the same pose may follow again
     h.last.clear();

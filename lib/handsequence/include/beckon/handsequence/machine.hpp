@@ -118,8 +118,7 @@ class Sequencer {
     int tilt_origin_degrees = 0;
   };
   static std::size_t index(Hand hand) { return hand == Hand::left ? 0 : 1; }
-  std::optional<Event> confirmed(double t, Hand hand, const std::string& pose, Zone zone,
-                                 double height_m);
+  std::optional<Event> confirmed(double t, Hand hand, const std::string& pose, Zone zone);
   std::optional<Event> match(Hand hand);
   std::optional<Event> tilt(Hand hand, const std::string& pose, Zone zone, double height_m);
   const State& current() const;
