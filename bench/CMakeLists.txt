@@ -80,3 +80,12 @@ add_executable(grammar_bench grammar_bench.cpp)
 target_link_libraries(grammar_bench PRIVATE beckon::grammar benchmark::benchmark)
 target_compile_options(grammar_bench PRIVATE ${BECKON_WARNINGS})
 set_target_properties(grammar_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# Seed 004's hand-pose recognition per 640x480 frame next to the straightforward PCL pipeline:
+# `build/bench/handpose_bench`.
+if(TARGET beckon_handpose AND TARGET beckon_handsynth)
+  add_executable(handpose_bench handpose_bench.cpp)
+  target_link_libraries(handpose_bench PRIVATE beckon::handpose beckon::handsynth beckon::cli)
+  target_compile_options(handpose_bench PRIVATE ${BECKON_WARNINGS})
+  set_target_properties(handpose_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endif()

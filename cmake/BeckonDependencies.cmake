@@ -19,8 +19,8 @@ option(BECKON_WITH_OPENCV "PNG plots, occupancy maps and backend.navigation_sim 
 option(BECKON_WITH_SNDFILE "beckon::audio: sound files (libsndfile1-dev) and resampling (libsoxr-dev); every audio plugin" ON)
 option(BECKON_WITH_ALSA "audio.alsa, live microphones (libasound2-dev)" ON)
 option(BECKON_WITH_OPENNI2 "skeleton.openni2, live Kinect skeletons (libopenni2-dev)" ON)
-# No plugin needs PCL yet; the point-cloud plugins that come next find it here.
-option(BECKON_WITH_PCL "point-cloud plugins (libpcl-dev)" ON)
+option(BECKON_WITH_PCL "beckon::handpose, gesture.handpose, cloud.file and beckon handpose (libpcl-dev)" ON)
+option(BECKON_WITH_BEAST "backend.charlie and backend.charlie_sim: WebSocket (libboost-dev: Boost.Beast, Boost.Asio)" ON)
 
 find_package(PkgConfig QUIET)
 
@@ -88,4 +88,30 @@ if(BECKON_WITH_ALSA)
 endif()
 if(BECKON_WITH_OPENNI2)
   beckon_dep_library(openni2 BECKON_WITH_OPENNI2 libopenni2-dev OpenNI.h SUFFIX openni2 LIBRARIES OpenNI2)
+endif()
+if(BECKON_WITH_PCL)
+  # Only the components beckon uses: PCL's full set pulls in VTK and its visualisation.
+  find_package(PCL 1.12 QUIET COMPONENTS common kdtree search segmentation features filters io)
+  if(NOT PCL_FOUND)
+    beckon_missing(BECKON_WITH_PCL libpcl-dev)
+  endif()
+  add_library(beckon_dep::pcl INTERFACE IMPORTED GLOBAL)
+  # PCL_DEFINITIONS carries flags such as -march=native on some builds: not taken, so binaries
+  # stay portable; the include directories are SYSTEM (their warnings are not ours).
+  set_target_properties(beckon_dep::pcl PROPERTIES
+    INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${PCL_INCLUDE_DIRS}"
+    INTERFACE_INCLUDE_DIRECTORIES "${PCL_INCLUDE_DIRS}"
+    INTERFACE_LINK_LIBRARIES "${PCL_LIBRARIES}")
+endif()
+if(BECKON_WITH_BEAST)
+  # Boost.Beast and Boost.Asio are header-only in Boost 1.74 (Debian 12's libboost-dev).
+  find_path(BECKON_BEAST_INCLUDE_DIR boost/beast/websocket.hpp)
+  if(NOT BECKON_BEAST_INCLUDE_DIR)
+    beckon_missing(BECKON_WITH_BEAST libboost-dev)
+  endif()
+  add_library(beckon_dep::beast INTERFACE IMPORTED GLOBAL)
+  set_target_properties(beckon_dep::beast PROPERTIES
+    INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${BECKON_BEAST_INCLUDE_DIR}"
+    INTERFACE_INCLUDE_DIRECTORIES "${BECKON_BEAST_INCLUDE_DIR}"
+    INTERFACE_LINK_LIBRARIES Threads::Threads)
 endif()

@@ -9,6 +9,7 @@ packages=(
   pocketsphinx pocketsphinx-en-us libpocketsphinx-dev libsphinxbase-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libsndfile1-dev libsoxr-dev libasound2-dev libopenni2-dev libnanoflann-dev
+  libpcl-dev libboost-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -215,6 +215,32 @@ std::set<std::string> subscribed_topics(dds_entity_t participant) {
   return topics;
 }
 
+// What of `changed` the type can decode: a top-level field whose changed value it refuses (a
+// byte sequence is a base64 string, which 4 KB of garbage is not) keeps its value from `shape`,
+// so every other field still carries the hostile value.
+template <class TypeSupport>
+Json decodable(const TypeSupport& type, const Json& shape, const Json& changed) {
+  const auto decodes = [&](const Json& json) {
+    std::vector<std::byte> storage(type.descriptor->m_size);
+    bool ok = true;
+    try {
+      type.from_json(json, storage.data());
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    dds_sample_free(storage.data(), type.descriptor, DDS_FREE_CONTENTS);
+    return ok;
+  };
+  if (decodes(changed) || !changed.is_object() || !shape.is_object()) return changed;
+  Json out = shape;
+  for (const auto& [key, value] : json::to_object(changed)) {
+    Json trial = out;
+    trial[key] = value;
+    if (decodes(trial)) out = std::move(trial);
+  }
+  return out;
+}
+
 // Writers for every port the plugin reads, with the QoS the plugin's reader gets.
 struct InputWriters {
   struct Input {
@@ -267,7 +293,7 @@ struct InputWriters {
     for (Input& in : inputs) {
       std::vector<std::byte> zero(in.type->descriptor->m_size);
       const Json shape = in.type->to_json(zero.data());
-      const Json json = make_json(shape);
+      const Json json = decodable(*in.type, shape, make_json(shape));
       for (int i = 0; i < count; ++i) {
         std::vector<std::byte> storage(in.type->descriptor->m_size);
         in.type->from_json(json, storage.data());
@@ -410,7 +436,8 @@ CheckResult check_hostile_input(const host::Registry& registry, const beckon_typ
   const auto carries_nan = [](const InputWriters::Input& in) {
     std::vector<std::byte> zero(in.type->descriptor->m_size);
     std::vector<std::byte> sample(in.type->descriptor->m_size);
-    in.type->from_json(hostile(in.type->to_json(zero.data())), sample.data());
+    const Json shape = in.type->to_json(zero.data());
+    in.type->from_json(decodable(*in.type, shape, hostile(shape)), sample.data());
     const bool finite = in.type->all_finite(sample.data());
     dds_sample_free(sample.data(), in.type->descriptor, DDS_FREE_CONTENTS);
     return !finite;

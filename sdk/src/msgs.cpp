@@ -3,9 +3,15 @@
 // line; the walkers need no change.
 #include "beckon/msgs.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
+#include <string>
+#include <string_view>
 #include <type_traits>
+#include <vector>
 
 namespace beckon {
 namespace {
@@ -87,6 +93,12 @@ BECKON_FIELDS(beckon_msg_Pointing, F("header", header); F("body_id", body_id); F
               F("held", held); F("source", source));
 BECKON_FIELDS(beckon_msg_HandZones, F("header", header); F("body_id", body_id); F("left", left);
               F("right", right); F("source", source));
+BECKON_FIELDS(beckon_msg_HandPose, F("header", header); F("body_id", body_id); F("hand", hand);
+              F("label", label); F("confidence", confidence); F("rejected", rejected);
+              F("reason", reason); F("zone", zone); F("position", position);
+              F("distribution", distribution); F("points", points);
+              F("nearest_distance", nearest_distance); F("expected", expected);
+              F("source", source));
 BECKON_FIELDS(beckon_msg_Ping, F("seq", seq); F("sent_ns", sent_ns); F("payload", payload));
 #undef F
 #undef BECKON_FIELDS
@@ -102,6 +114,73 @@ concept DdsSequence = requires(S s) {
 
 template <class T>
 concept Reflected = requires { sizeof(Fields<T>); };
+
+// A sequence of bytes (IDL octet and uint8, both uint8_t in C): JSON carries it as one base64
+// string (RFC 4648, standard alphabet, padded), rosbridge's convention for uint8[], so a 640x480
+// cloud is 6.5 MB of text instead of ~15 MB of numbers. Reading takes the string or, as older
+// recordings and hand-written JSON have it, an array of numbers.
+template <class S>
+concept ByteSequence = DdsSequence<S> && std::is_same_v<std::remove_pointer_t<decltype(S::_buffer)>, std::uint8_t>;
+
+constexpr char kBase64Alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+std::string base64_encode(const std::uint8_t* bytes, std::size_t n) {
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 3 <= n; i += 3) {
+    const std::uint32_t v = (std::uint32_t{bytes[i]} << 16) | (std::uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
+    out += kBase64Alphabet[(v >> 18) & 63];
+    out += kBase64Alphabet[(v >> 12) & 63];
+    out += kBase64Alphabet[(v >> 6) & 63];
+    out += kBase64Alphabet[v & 63];
+  }
+  if (const std::size_t rest = n - i; rest > 0) {
+    const std::uint32_t v = (std::uint32_t{bytes[i]} << 16) | (rest == 2 ? std::uint32_t{bytes[i + 1]} << 8 : 0);
+    out += kBase64Alphabet[(v >> 18) & 63];
+    out += kBase64Alphabet[(v >> 12) & 63];
+    out += rest == 2 ? kBase64Alphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+// The bytes of a base64 string; the '=' padding may be left out, nothing else may be (no
+// whitespace, no URL-safe alphabet). Throws json::Invalid naming the first bad character.
+std::vector<std::uint8_t> base64_decode(std::string_view text) {
+  static const auto table = [] {
+    std::array<std::int8_t, 256> t{};
+    t.fill(-1);
+    for (int i = 0; i < 64; ++i) t[static_cast<unsigned char>(kBase64Alphabet[i])] = static_cast<std::int8_t>(i);
+    return t;
+  }();
+  std::size_t end = text.size();
+  while (end > 0 && text.size() - end < 2 && text[end - 1] == '=') --end;  // at most two '='
+  std::vector<std::uint8_t> out;
+  out.reserve(end / 4 * 3 + 2);
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (std::size_t i = 0; i < end; ++i) {
+    const std::int8_t v = table[static_cast<unsigned char>(text[i])];
+    if (v < 0) {
+      const auto c = static_cast<unsigned char>(text[i]);
+      throw json::Invalid("not base64: character " + std::to_string(i) + " is " +
+                          (c >= 0x20 && c < 0x7f ? "'" + std::string(1, text[i]) + "'" : "byte " + std::to_string(c)));
+    }
+    acc = (acc << 6) | static_cast<std::uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<std::uint8_t>((acc >> bits) & 0xff));
+    }
+  }
+  const std::size_t padding = text.size() - end;
+  if (end % 4 == 1 || (padding > 0 && (end + padding) % 4 != 0))
+    throw json::Invalid("not base64: " + std::to_string(text.size()) + " characters is no whole number of bytes");
+  // The bits left over must be zero, as an encoder writes them: one string, one byte sequence.
+  if ((acc & ((1u << bits) - 1)) != 0) throw json::Invalid("not base64: the last character has bits beyond the data");
+  return out;
+}
 
 // --- to JSON -----------------------------------------------------------------------------
 // JSON has no literal for NaN and infinities: they are written as the strings the decoder reads.
@@ -123,6 +202,8 @@ struct Encoder {
       return number_json(static_cast<double>(value));
     } else if constexpr (std::is_integral_v<T>) {
       return Json(value);
+    } else if constexpr (ByteSequence<T>) {
+      return Json(base64_encode(value._buffer, value._length));
     } else if constexpr (DdsSequence<T>) {
       Json arr = Json::array();
       for (std::uint32_t i = 0; i < value._length; ++i) arr.push_back(encode(value._buffer[i]));
@@ -174,6 +255,8 @@ struct Decoder {
             (i > 0 && static_cast<std::uint64_t>(i) > std::numeric_limits<T>::max()))
           throw json::Invalid("integer out of range");
         value = static_cast<T>(i);
+      } else if constexpr (ByteSequence<T>) {
+        decode_bytes(j, value, where);
       } else if constexpr (DdsSequence<T>) {
         using Elem = std::remove_pointer_t<decltype(value._buffer)>;
         const Json::array_t& arr = json::to_array(j);
@@ -208,6 +291,44 @@ struct Decoder {
       const std::string msg = e.what();
       if (msg.rfind("field ", 0) == 0) throw;  // already located deeper down
       throw json::Invalid("field " + (where.empty() ? std::string("<sample>") : where) + ": " + msg);
+    }
+  }
+
+  // A byte sequence from a base64 string or an array of numbers 0..255.
+  template <class S>
+  static void decode_bytes(const Json& j, S& value, const std::string& where) {
+    const auto fill = [&value](std::size_t n) {
+      value._buffer = static_cast<std::uint8_t*>(dds_alloc(n));
+      value._maximum = value._length = static_cast<std::uint32_t>(n);
+      value._release = true;
+      return value._buffer;
+    };
+    const auto check_length = [](std::size_t n) {
+      if (n > std::numeric_limits<std::uint32_t>::max())
+        throw json::Invalid(std::to_string(n) + " bytes: a sequence holds at most 2^32 - 1");
+    };
+    if (j.is_string()) {
+      const std::vector<std::uint8_t> bytes = base64_decode(json::to_string(j));
+      check_length(bytes.size());
+      if (!bytes.empty()) std::memcpy(fill(bytes.size()), bytes.data(), bytes.size());
+      return;
+    }
+    if (!j.is_array()) throw json::detail::wrong_kind("a base64 string or an array of bytes", j);
+    const Json::array_t& arr = json::to_array(j);
+    check_length(arr.size());
+    if (arr.empty()) return;
+    // Checked element by element without building a path for each: old recordings of clouds
+    // carry millions of them.
+    std::uint8_t* out = fill(arr.size());
+    for (std::size_t i = 0; i < arr.size(); ++i) {
+      const Json& item = arr[i];
+      if (item.is_number_unsigned() && item.get<std::uint64_t>() <= 255) {
+        out[i] = static_cast<std::uint8_t>(item.get<std::uint64_t>());
+        continue;
+      }
+      std::uint8_t byte = 0;
+      decode(item, byte, where + "[" + std::to_string(i) + "]");  // throws naming the element
+      out[i] = byte;
     }
   }
 
@@ -299,6 +420,7 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<beckon_msg_Gesture>(),
       make_support<beckon_msg_Pointing>(),
       make_support<beckon_msg_HandZones>(),
+      make_support<beckon_msg_HandPose>(),
       make_support<beckon_msg_Ping>(),
   };
   static const std::vector<const TypeSupport*> list = [] {

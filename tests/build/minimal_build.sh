@@ -9,7 +9,7 @@ cmake=$1 src=$2 out=$3
 rm -rf "$out"
 "$cmake" -S "$src" -B "$out" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBECKON_BUILD_TESTS=OFF -DBECKON_BUILD_BENCH=OFF \
   -DBECKON_WITH_POCKETSPHINX=OFF -DBECKON_WITH_ESPEAK=OFF -DBECKON_WITH_OPENCV=OFF -DBECKON_WITH_SNDFILE=OFF \
-  -DBECKON_WITH_ALSA=OFF -DBECKON_WITH_OPENNI2=OFF -DBECKON_WITH_PCL=OFF >/dev/null
+  -DBECKON_WITH_ALSA=OFF -DBECKON_WITH_OPENNI2=OFF -DBECKON_WITH_PCL=OFF -DBECKON_WITH_BEAST=OFF >/dev/null
 "$cmake" --build "$out" -j2 >/dev/null
 
 fail() { echo "minimal build: $*" >&2; exit 1; }
@@ -22,7 +22,8 @@ plugins=$("$out/bin/beckon" plugins)
 for t in text.console intent.keywords intent.grammar backend.diffdrive_sim backend.turtlebot fusion.integrator gesture.dtw; do
   grep -q "^$t " <<<"$plugins" || fail "plugin type $t is missing:"$'\n'"$plugins"
 done
-for t in speech.pocketsphinx output.espeak audio.file audio.alsa skeleton.openni2 backend.navigation_sim; do
+for t in speech.pocketsphinx output.espeak audio.file audio.alsa skeleton.openni2 backend.navigation_sim \
+  gesture.handpose cloud.file backend.charlie backend.charlie_sim; do
   if grep -q "^$t " <<<"$plugins"; then fail "$t was built although its library is OFF"; fi
 done
 run=$("$out/bin/beckon" run "$src/configs/demo.yaml" --clock replay 2>&1) || fail "the demo deployment failed:"$'\n'"$run"

@@ -68,7 +68,7 @@ beckon_discover(beckon_integration_tests LIST integration_other PREFIX integrati
 
 # The conformance kit: every bundled type by name, the way a user certifies an installed plugin.
 foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim backend.turtlebot output.espeak audio.direction skeleton.file replay.file gesture.dtw gesture.pointing skeleton.openni2 fusion.integrator
-    fusion.interpreter backend.scitos backend.navigation_sim)
+    fusion.interpreter backend.scitos backend.navigation_sim fusion.handsequence)
   add_test(NAME conformance.${type} COMMAND beckon check ${type})
   set_tests_properties(conformance.${type} PROPERTIES
     ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)
@@ -91,3 +91,31 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/tests/interop ${CMAKE_CURRENT_BINARY_DIR}
 add_dependencies(beckon_integration_tests ros2_peer scitos_peer)
 target_compile_definitions(beckon_integration_tests PRIVATE BECKON_ROS2_PEER="$<TARGET_FILE:ros2_peer>"
   BECKON_SCITOS_PEER="$<TARGET_FILE:scitos_peer>")
+# backend.charlie against backend.charlie_sim over a real WebSocket (integration.Charlie.*); the
+# test's own raw client and hang-up server use Boost.Beast as the plugins do.
+if(BECKON_WITH_BEAST)
+  target_sources(beckon_integration_tests PRIVATE charlie_test.cpp)
+  target_link_libraries(beckon_integration_tests PRIVATE beckon_dep::beast)
+  foreach(type backend.charlie backend.charlie_sim)
+    add_test(NAME conformance.${type} COMMAND beckon check ${type})
+    set_tests_properties(conformance.${type} PROPERTIES
+      ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)
+  endforeach()
+endif()
+# The point-cloud sensors, checked by name like the bundled types above.
+set(cloud_types)
+if(BECKON_WITH_OPENNI2)
+  list(APPEND cloud_types cloud.openni2)
+endif()
+if(BECKON_WITH_PCL)
+  list(APPEND cloud_types cloud.file gesture.handpose)
+endif()
+foreach(type ${cloud_types})
+  add_test(NAME conformance.${type} COMMAND beckon check ${type})
+  set_tests_properties(conformance.${type} PROPERTIES
+    ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)
+endforeach()
+# Clouds through the CLI: cloud.file, beckon record, beckon play and replay.file.
+if(BECKON_WITH_PCL)
+  target_sources(beckon_integration_tests PRIVATE cloud_test.cpp)
+endif()

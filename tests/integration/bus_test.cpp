@@ -89,7 +89,8 @@ TEST(Bus, EchoPubRoundTripWithType) {
 }
 
 // A depth camera's cloud in ROS 2's own type (sensor_msgs/PointCloud2) crosses processes with its
-// fields, layout and bytes intact.
+// fields, layout and bytes intact. The bytes go in as numbers (the JSON form before base64, still
+// read) and come out as base64, the form echo and record write.
 TEST(Bus, APointCloud2CrossesProcessesWithItsBytes) {
   TempDir dir;
   const std::string type = "sensor_msgs::msg::dds_::PointCloud2_";
@@ -113,7 +114,8 @@ TEST(Bus, APointCloud2CrossesProcessesWithItsBytes) {
   const auto got = samples(echo);
   ASSERT_EQ(got.size(), 1u) << echo.describe();
   const Json sent = json::parse(cloud);
-  EXPECT_EQ(got[0]["data"], sent["data"]);
+  // (i * 37) % 256 for i = 0..47, base64 (RFC 4648).
+  EXPECT_EQ(got[0]["data"], Json("ACVKb5S53gMoTXKXvOEGK1B1mr/kCS5TeJ3C5wwxVnugxeoPNFl+o8jtEjdcgabL"));
   EXPECT_EQ(got[0]["fields"], sent["fields"]);
   EXPECT_EQ(number_at(got[0], "row_step"), 24);
   EXPECT_EQ(got[0]["header"]["frame_id"], "camera_depth_optical_frame");

@@ -126,3 +126,30 @@ beckon_library_test(unit_handsequence test_handsequence.cpp beckon::handsequence
 beckon_library_test(unit_interpreter test_interpreter.cpp interpreter_core beckon_grammar)
 # backend.scitos's motor safety (no DDS).
 beckon_library_test(unit_scitos_safety test_scitos_safety.cpp scitos_core)
+# backend.charlie's decisions (mapping, refusals, change-only sending, the stale stop, answers)
+# and its URL parser, without network or bus.
+if(BECKON_WITH_BEAST)
+  beckon_library_test(unit_charlie_backend test_charlie_backend.cpp charlie_backend_core)
+endif()
+# cloud.file: PCD files written with PCL, published as PointCloud2 under the replay clock.
+if(BECKON_WITH_PCL)
+  beckon_unit_test(unit_cloud_file 190 test_cloud_file.cpp)
+  target_link_libraries(unit_cloud_file PRIVATE beckon::cloud beckon_dep::pcl)
+  add_dependencies(unit_cloud_file cloud_file)
+endif()
+# fusion.handsequence on the bus: seed 004's Experiment 4, keep-alives and the stale stop.
+beckon_unit_test(unit_handsequence_plugin 195 test_handsequence_plugin.cpp)
+add_dependencies(unit_handsequence_plugin fusion_handsequence)
+# cloud.openni2: its depth-to-cloud core directly, and the plugin on the real libOpenNI2 without a
+# camera (no stand-in: the live path runs where a Kinect is).
+if(BECKON_WITH_OPENNI2)
+  beckon_unit_test(unit_cloud_openni2 191 test_cloud_openni2.cpp)
+  target_link_libraries(unit_cloud_openni2 PRIVATE cloud_openni2_core beckon_dep::openni2)
+  add_dependencies(unit_cloud_openni2 cloud_openni2)
+endif()
+if(TARGET gesture_handpose)
+  # gesture.handpose on the bus with synthetic Kinect frames.
+  beckon_unit_test(unit_gesture_handpose 196 test_gesture_handpose.cpp)
+  target_link_libraries(unit_gesture_handpose PRIVATE beckon::handpose beckon::handsynth beckon::cloud beckon::skeleton)
+  add_dependencies(unit_gesture_handpose gesture_handpose)
+endif()

@@ -1,5 +1,6 @@
 // The SDK's JSON rules over nlohmann::json (json.hpp) and the bus types' JSON codecs (msgs.cpp).
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include "beckon/json.hpp"
@@ -169,7 +170,7 @@ void fill_sequences(std::string_view type, Json& v) {
   } else if (type == "beckon::msg::Utterance") {
     v["slots"] = slots;
   } else if (type == "beckon::msg::Ping") {
-    v["payload"] = json::parse("[0,1,127,255]");
+    v["payload"] = Json("AAF//w==");  // bytes 0, 1, 127, 255 as base64
     v["sent_ns"] = Json(-1234567890123LL);
   } else if (type == "beckon::msg::AudioChunk") {
     v["samples"] = json::parse("[0,1,-1,32767,-32768]");  // int16 limits survive the round trip
@@ -181,7 +182,9 @@ void fill_sequences(std::string_view type, Json& v) {
     v["effort"] = json::parse("[]");
   } else if (type == "sensor_msgs::msg::dds_::PointCloud2_") {
     v["fields"] = json::parse(R"([{"name":"x","offset":0,"datatype":7,"count":1},{"name":"rgb","offset":12,"datatype":6,"count":1}])");
-    v["data"] = json::parse("[0,1,127,128,255]");  // uint8 limits
+    v["data"] = Json("AAF/gP8=");  // uint8 limits 0, 1, 127, 128, 255 as base64
+  } else if (type == "beckon::msg::HandPose") {
+    v["distribution"] = json::parse(R"([{"label":"five","probability":0.75,"distance":12.5},{"label":"one","probability":0.25,"distance":40.0}])");
   } else if (type == "beckon::msg::Health") {
     v["rejected"] = Json(4294967295LL);  // uint32 max
     v["heartbeat"] = Json(9007199254740993LL);
@@ -210,7 +213,7 @@ bool first_real(Json& v, std::vector<Json*>& path) {
 
 TEST(Codec, RegistryIsComplete) {
   const auto& types = all_types();
-  EXPECT_EQ(types.size(), 27u);
+  EXPECT_EQ(types.size(), 28u);
   std::set<std::string_view> names;
   for (const TypeSupport* t : types) {
     EXPECT_TRUE(names.insert(t->name).second) << "twice: " << t->name;
@@ -342,6 +345,107 @@ TEST(Codec, NonFiniteNumbers) {
   const TypeSupport& intent = *find_type("beckon::msg::Intent");
   RawSample s2(intent);
   EXPECT_THROW(intent.from_json(json::parse(R"({"confidence":"nan"})"), s2.get()), JsonError);
+}
+
+// Byte sequences (IDL octet and uint8) are one base64 string in JSON, as rosbridge writes uint8[]:
+// RFC 4648's test vectors, every padding case, all 256 values.
+TEST(Codec, ByteSequencesAreBase64Strings) {
+  const TypeSupport& ping = *find_type("beckon::msg::Ping");
+  const std::vector<std::pair<std::string, std::string>> vectors = {
+      {"", ""},         {"f", "Zg=="},         {"fo", "Zm8="},         {"foo", "Zm9v"},
+      {"foob", "Zm9vYg=="}, {"fooba", "Zm9vYmE="}, {"foobar", "Zm9vYmFy"}};
+  for (const auto& [text, base64] : vectors) {
+    SCOPED_TRACE(text);
+    RawSample s(ping);
+    ping.from_json(Json::object({{"payload", Json(base64)}}), s.get());
+    const auto& payload = static_cast<const beckon_msg_Ping*>(s.get())->payload;
+    ASSERT_EQ(payload._length, text.size());
+    EXPECT_EQ(std::string(reinterpret_cast<const char*>(payload._buffer), payload._length), text);
+    EXPECT_EQ(ping.to_json(s.get()).at("payload"), Json(base64));
+    // Without its '=' padding it reads the same.
+    std::string bare = base64;
+    while (!bare.empty() && bare.back() == '=') bare.pop_back();
+    RawSample s2(ping);
+    ping.from_json(Json::object({{"payload", Json(bare)}}), s2.get());
+    EXPECT_EQ(ping.to_json(s2.get()).at("payload"), Json(base64));
+  }
+  Sample<beckon_msg_Ping> all;
+  all->payload._buffer = static_cast<std::uint8_t*>(dds_alloc(256));
+  all->payload._maximum = all->payload._length = 256;
+  all->payload._release = true;
+  for (int i = 0; i < 256; ++i) all->payload._buffer[i] = static_cast<std::uint8_t>(255 - i);
+  const Json j = ping.to_json(all.get());
+  ASSERT_TRUE(j.at("payload").is_string());
+  EXPECT_EQ(json::to_string(j.at("payload")).size(), 344u);  // 4 characters per 3 bytes, padded
+  RawSample back(ping);
+  ping.from_json(j, back.get());
+  const auto& got = static_cast<const beckon_msg_Ping*>(back.get())->payload;
+  ASSERT_EQ(got._length, 256u);
+  EXPECT_EQ(std::memcmp(got._buffer, all->payload._buffer, 256), 0);
+  // A cloud's data too (sequence<uint8> in ROS's layout).
+  const TypeSupport& cloud = *find_type("sensor_msgs::msg::dds_::PointCloud2_");
+  RawSample c(cloud);
+  cloud.from_json(json::parse(R"({"width":1,"height":1,"data":"AACAPwAAAEAAAEBA"})"), c.get());
+  const auto& data = static_cast<const sensor_msgs_msg_dds__PointCloud2_*>(c.get())->data_;
+  ASSERT_EQ(data._length, 12u);
+  float xyz[3];
+  std::memcpy(xyz, data._buffer, sizeof xyz);
+  EXPECT_EQ(xyz[0], 1.0f);
+  EXPECT_EQ(xyz[2], 3.0f);
+}
+
+// Recordings made before base64, and hand-written JSON, carry bytes as arrays of numbers: they
+// still read, and are written back as base64.
+TEST(Codec, ByteSequencesStillReadNumberArrays) {
+  const TypeSupport& ping = *find_type("beckon::msg::Ping");
+  RawSample s(ping);
+  ping.from_json(json::parse(R"({"seq":7,"payload":[102,111,111,98,97,114]})"), s.get());
+  EXPECT_EQ(json::dump(ping.to_json(s.get())), R"({"seq":7,"sent_ns":0,"payload":"Zm9vYmFy"})");
+  RawSample empty(ping);
+  ping.from_json(json::parse(R"({"payload":[]})"), empty.get());
+  EXPECT_EQ(static_cast<const beckon_msg_Ping*>(empty.get())->payload._length, 0u);
+  EXPECT_EQ(ping.to_json(empty.get()).at("payload"), Json(""));
+  // An old recorded cloud line, as `beckon record` wrote it before.
+  const TypeSupport& cloud = *find_type("sensor_msgs::msg::dds_::PointCloud2_");
+  RawSample c(cloud);
+  cloud.from_json(json::parse(R"({"height":1,"width":1,"point_step":3,"row_step":3,"data":[0,128,255]})"), c.get());
+  EXPECT_EQ(cloud.to_json(c.get()).at("data"), Json("AID/"));
+}
+
+TEST(Codec, BadBytesAreErrorsNamingTheField) {
+  const auto error_of = [](const char* text) -> std::string {
+    const TypeSupport& ping = *find_type("beckon::msg::Ping");
+    RawSample s(ping);
+    try {
+      ping.from_json(json::parse(text), s.get());
+    } catch (const JsonError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  const auto has = [](const std::string& text, const char* part) { return text.find(part) != std::string::npos; };
+  const std::string bad_char = error_of(R"({"payload":"Zm9v!mFy"})");
+  EXPECT_TRUE(has(bad_char, "payload") && has(bad_char, "not base64") && has(bad_char, "character 4 is '!'")) << bad_char;
+  const std::string url_safe = error_of(R"({"payload":"_-8="})");
+  EXPECT_TRUE(has(url_safe, "payload") && has(url_safe, "character 0")) << url_safe;
+  const std::string spaces = error_of(R"({"payload":"Zm9v YmFy"})");
+  EXPECT_TRUE(has(spaces, "character 4")) << spaces;
+  const std::string length = error_of(R"({"payload":"Zm9vY"})");  // 5 characters: no whole bytes
+  EXPECT_TRUE(has(length, "payload") && has(length, "no whole number of bytes")) << length;
+  const std::string padding = error_of(R"({"payload":"Zg="})");
+  EXPECT_TRUE(has(padding, "no whole number of bytes")) << padding;
+  const std::string middle = error_of(R"({"payload":"Zg==Zg=="})");
+  EXPECT_TRUE(has(middle, "character 2 is '='")) << middle;
+  const std::string bits = error_of(R"({"payload":"Zh=="})");  // 'h' leaves bits that are not zero
+  EXPECT_TRUE(has(bits, "bits beyond the data")) << bits;
+  const std::string number = error_of(R"({"payload":12})");
+  EXPECT_TRUE(has(number, "payload") && has(number, "base64 string or an array of bytes")) << number;
+  const std::string big = error_of(R"({"payload":[1,2,256]})");
+  EXPECT_TRUE(has(big, "payload[2]") && has(big, "out of range")) << big;
+  const std::string negative = error_of(R"({"payload":[-1]})");
+  EXPECT_TRUE(has(negative, "payload[0]")) << negative;
+  const std::string text = error_of(R"({"payload":[1,"2"]})");
+  EXPECT_TRUE(has(text, "payload[1]")) << text;
 }
 
 TEST(Codec, SampleHelpers) {

@@ -1,4 +1,4 @@
-# beckon-eval: `beckon eval speech|gestures|scenario`. An evaluator whose libraries a build leaves
+# beckon-eval: `beckon eval speech|gestures|scenario|handpose`. An evaluator whose libraries a build leaves
 # out says so (unavailable.cpp).
 set(sources main.cpp gestures.cpp unavailable.cpp)
 set(libraries beckon::cli beckon::gesture beckon::plot Threads::Threads)
@@ -14,5 +14,12 @@ if(TARGET beckon_scenario)
   list(APPEND libraries beckon_scenario)
   set(with_scenario 1)
 endif()
+set(with_handpose 0)
+if(TARGET beckon_handpose)
+  list(APPEND sources handpose.cpp)
+  list(APPEND libraries beckon::handpose)
+  set(with_handpose 1)
+endif()
 beckon_tool(beckon-eval SOURCES ${sources} LIBRARIES ${libraries})
-target_compile_definitions(beckon-eval PRIVATE BECKON_EVAL_SPEECH=${with_speech} BECKON_EVAL_SCENARIO=${with_scenario})
+target_compile_definitions(beckon-eval PRIVATE BECKON_EVAL_SPEECH=${with_speech} BECKON_EVAL_SCENARIO=${with_scenario}
+  BECKON_EVAL_HANDPOSE=${with_handpose})

@@ -18,5 +18,6 @@ struct Evaluator {
 void add_speech(CLI::App& eval, std::vector<Evaluator>& out);    // speech.cpp
 void add_gestures(CLI::App& eval, std::vector<Evaluator>& out);  // gestures.cpp
 void add_scenario(CLI::App& eval, std::vector<Evaluator>& out);  // scenario.cpp
+void add_handpose(CLI::App& eval, std::vector<Evaluator>& out);  // handpose.cpp
 
 }  // namespace beckon::eval

@@ -5,7 +5,7 @@
 
 int main(int argc, char** argv) {
   using namespace beckon;
-  cli::Command app("beckon eval", "(speech | gestures | scenario) [options]",
+  cli::Command app("beckon eval", "(speech | gestures | scenario | handpose) [options]",
                    "Scores recognisers and whole deployments on recordings (see each KIND's --help).\n"
                    "Exit codes: 0 done, 1 a scenario failed, 2 bad input.");
   app.require_subcommand(1);
@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   eval::add_speech(app, evaluators);
   eval::add_gestures(app, evaluators);
   eval::add_scenario(app, evaluators);
+  eval::add_handpose(app, evaluators);
   if (const auto done = cli::parse(app, argc, argv)) return *done;
   for (const eval::Evaluator& e : evaluators)
     if (e.app->parsed()) return e.run();

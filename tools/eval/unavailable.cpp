@@ -23,6 +23,11 @@ void add_speech(CLI::App& eval, std::vector<Evaluator>& out) {
   add_unavailable(eval, out, "speech", "pocketsphinx and libsndfile (BECKON_WITH_POCKETSPHINX, BECKON_WITH_SNDFILE)");
 }
 #endif
+#if !BECKON_EVAL_HANDPOSE
+void add_handpose(CLI::App& eval, std::vector<Evaluator>& out) {
+  add_unavailable(eval, out, "handpose", "PCL (BECKON_WITH_PCL)");
+}
+#endif
 #if !BECKON_EVAL_SCENARIO
 void add_scenario(CLI::App& eval, std::vector<Evaluator>& out) {
   add_unavailable(eval, out, "scenario", "libsndfile (BECKON_WITH_SNDFILE)");

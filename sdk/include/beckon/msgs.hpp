@@ -72,6 +72,7 @@ BECKON_MSG_TRAITS(beckon_msg_Skeleton, "beckon::msg::Skeleton");
 BECKON_MSG_TRAITS(beckon_msg_Gesture, "beckon::msg::Gesture");
 BECKON_MSG_TRAITS(beckon_msg_Pointing, "beckon::msg::Pointing");
 BECKON_MSG_TRAITS(beckon_msg_HandZones, "beckon::msg::HandZones");
+BECKON_MSG_TRAITS(beckon_msg_HandPose, "beckon::msg::HandPose");
 BECKON_MSG_TRAITS(beckon_msg_Ping, "beckon::msg::Ping");
 #undef BECKON_MSG_TRAITS
 
