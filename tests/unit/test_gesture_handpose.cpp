@@ -59,10 +59,11 @@ class GestureHandposePlugin : public PluginTest {
     return rt;
   }
 
-  void send_skeleton(TestWriter<beckon_msg_Skeleton>& w, const hs::Frame& f, std::int64_t stamp) {
+  void send_skeleton(TestWriter<beckon_msg_Skeleton>& w, const hs::Frame& f, std::int64_t stamp,
+                     const char* body = "7") {
     Sample<beckon_msg_Skeleton> s;
     set_stamp(s->header, stamp, "kinect");
-    assign(s->body_id, "7");
+    assign(s->body_id, body);
     const auto v = [](const geometry::Point3f& p) {
       return skeleton::JointValue{p.x, p.y, p.z, 1.0};
     };
@@ -108,9 +109,11 @@ TEST_F(GestureHandposePlugin, AFrameAndItsSkeletonGiveTheHandsPoseAndZone) {
   const hs::Frame f =
       hs::render(hs::random_scene(someone, hs::Pose::five, pointing::Side::right, rng), rng);
   const std::int64_t stamp = 2'000'000'000;
-  send_skeleton(skeletons, f, stamp);
-  rt->spin(0.05);
+  // The cloud first: it waits for the skeleton of its moment, which comes on another topic.
   ASSERT_TRUE(clouds.write(*cloud::to_pointcloud2(f.cloud, "kinect", stamp)));
+  for (int i = 0; i < 20; ++i) rt->spin(0.002);
+  EXPECT_TRUE(seen_.empty());
+  send_skeleton(skeletons, f, stamp);
   ASSERT_TRUE(wait_for(*rt, 1)) << "no hand pose";
   EXPECT_EQ(seen_[0].body_id, "7");
   EXPECT_EQ(seen_[0].hand, "right");
@@ -128,6 +131,7 @@ TEST_F(GestureHandposePlugin, AFrameAndItsSkeletonGiveTheHandsPoseAndZone) {
     if (std::hypot(p.x - f.hand_joint.x, p.y - f.hand_joint.y, p.z - f.hand_joint.z) < 0.3f)
       p = {NAN, NAN, NAN};
   ASSERT_TRUE(clouds.write(*cloud::to_pointcloud2(without, "kinect", stamp + 1000)));
+  send_skeleton(skeletons, f, stamp + 1000);
   ASSERT_TRUE(wait_for(*rt, 2));
   EXPECT_TRUE(seen_[1].rejected);
   EXPECT_NE(seen_[1].reason.find("points within 24 cm"), std::string::npos) << seen_[1].reason;
@@ -139,11 +143,19 @@ TEST_F(GestureHandposePlugin, AFrameAndItsSkeletonGiveTheHandsPoseAndZone) {
   ASSERT_TRUE(clouds.write(*broken));
   broken->data_._length *= 2;  // the sample frees its whole buffer
   ASSERT_TRUE(clouds.write(*cloud::to_pointcloud2(f.cloud, "kinect", stamp + 3000)));
+  send_skeleton(skeletons, f, stamp + 3000);
   ASSERT_TRUE(wait_for(*rt, 3));
   EXPECT_GE(status_of(*rt, "hp").rejected, 1u);
   EXPECT_EQ(status_of(*rt, "hp").state, host::State::active);
-  // A cloud far from any skeleton's time is not matched with it: no pose.
+  // A cloud far from body 7's last skeleton is not matched with it: no pose (another body's
+  // skeleton at the cloud's time, with no arms, lets the cloud go on).
   ASSERT_TRUE(clouds.write(*cloud::to_pointcloud2(f.cloud, "kinect", stamp + 5'000'000'000)));
+  {
+    Sample<beckon_msg_Skeleton> other;
+    set_stamp(other->header, stamp + 5'000'000'000, "kinect");
+    assign(other->body_id, "8");
+    ASSERT_TRUE(skeletons.write(*other));
+  }
   for (int i = 0; i < 100; ++i) rt->spin(0.002);
   poses_->take([&](const beckon_msg_HandPose&) { seen_.push_back({}); });
   EXPECT_EQ(seen_.size(), 3u);

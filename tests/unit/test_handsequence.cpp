@@ -194,29 +194,54 @@ TEST(HandSequence, TheLongestTailThatCompletesATransitionFires) {
   EXPECT_EQ(p.actions(), (std::vector<std::string>{"turn_left"}));
 }
 
-// 2 cm of hand height = 5 degrees, from where the V sign started, within 0 .. 135 degrees.
+// 2 cm of hand height = 5 degrees, from where the V sign started, within 0 .. 135 degrees. The
+// height is the median of the last three frames showing the pose, so each is held for three.
 TEST(HandSequence, TheCameraTiltFollowsTheHandsHeight) {
   Person p = unlocked();
   p.pose(Hand::left, "victory", Zone::above_neck, 1.50);
   ASSERT_EQ(p.machine.state(), "TILT");
   p.events.clear();
-  p.frame(Hand::left, "victory", Zone::above_neck, 1.50);  // the tilt starts here
-  p.frame(Hand::left, "victory", Zone::above_neck, 1.519);
+  const auto hold = [&](double height) {
+    for (int i = 0; i < 3; ++i) p.frame(Hand::left, "victory", Zone::above_neck, height);
+  };
+  hold(1.50);  // the tilt starts here
+  hold(1.519);
   EXPECT_TRUE(p.events.empty()) << "1.9 cm is less than a step";
-  p.frame(Hand::left, "victory", Zone::above_neck, 1.52);
+  hold(1.52);
   ASSERT_EQ(p.events.size(), 1u);
   EXPECT_EQ(p.events.back().action, "tilt");
   EXPECT_EQ(p.events.back().tilt_degrees, 50);
-  p.frame(Hand::left, "victory", Zone::above_neck, 1.42);  // 8 cm down: 4 steps below the start
+  hold(1.42);  // 8 cm down: 4 steps below the start
   EXPECT_EQ(p.events.back().tilt_degrees, 25);
-  p.frame(Hand::left, "victory", Zone::above_neck, 1.00);
+  hold(1.00);
   EXPECT_EQ(p.events.back().tilt_degrees, 0) << "the servo's lower limit";
-  p.frame(Hand::left, "victory", Zone::above_neck, 2.20);
+  hold(2.20);
   EXPECT_EQ(p.events.back().tilt_degrees, 135)
       << "the servo's upper limit (54 cm above the 0 degree height)";
   p.pose(Hand::left, "closed", Zone::above_neck, 2.20);
   EXPECT_EQ(p.machine.state(), "ON");
   EXPECT_EQ(p.machine.tilt_degrees(), 135) << "the camera stays where it was put";
+}
+
+// One frame of tracking jitter or one misclassified frame does not move the camera, nor the
+// height the tilt counts from; three frames without the pose end the tilt.
+TEST(HandSequence, OneBadFrameNeitherTiltsNorMovesTheOrigin) {
+  Person p = unlocked();
+  p.pose(Hand::left, "victory", Zone::above_neck, 1.50);
+  p.events.clear();
+  for (int i = 0; i < 3; ++i) p.frame(Hand::left, "victory", Zone::above_neck, 1.50);
+  p.frame(Hand::left, "victory", Zone::above_neck, 1.58);  // a 8 cm jump for one frame
+  p.frame(Hand::left, "victory", Zone::above_neck, 1.50);
+  EXPECT_TRUE(p.events.empty());
+  p.frame(Hand::left, "one", Zone::above_neck, 1.60);  // misclassified once
+  for (int i = 0; i < 3; ++i) p.frame(Hand::left, "victory", Zone::above_neck, 1.52);
+  ASSERT_EQ(p.events.size(), 1u);
+  EXPECT_EQ(p.events.back().tilt_degrees, 50) << "counted from 1.50, not from where the bad frame was";
+  for (int i = 0; i < 3; ++i) p.frame(Hand::left, "", Zone::above_neck, 1.52);  // the pose is gone
+  for (int i = 0; i < 3; ++i) p.frame(Hand::left, "victory", Zone::above_neck, 1.60);
+  EXPECT_EQ(p.events.back().tilt_degrees, 50) << "a new tilt starts where the camera is";
+  for (int i = 0; i < 3; ++i) p.frame(Hand::left, "victory", Zone::above_neck, 1.62);
+  EXPECT_EQ(p.events.back().tilt_degrees, 55);
 }
 
 // Seed 004's Experiment 4 through the shipped machine: unlock with three left-hand poses, drive
@@ -239,6 +264,7 @@ TEST(HandSequence, Experiment4SendsExactlyItsCommands) {
   p.pose(Hand::left, "victory", Zone::above_neck, 1.40);  // step 4: tilt mode
   for (int mm = 0; mm <= 100; mm += 5)
     p.frame(Hand::left, "victory", Zone::above_neck, 1.40 + mm / 1000.0);  // 10 cm up
+  for (int i = 0; i < 2; ++i) p.frame(Hand::left, "victory", Zone::above_neck, 1.50);  // held at the top
   p.pose(Hand::left, "closed", Zone::above_neck, 1.50);                    // halt
   p.pose(Hand::left, "one");  // step 5: turn left out of the way
   p.pose(Hand::left, "closed");

@@ -101,6 +101,7 @@ TEST_F(HandsequencePlugin, Experiment4ThroughTheBusSendsItsCommandsInOrder) {
   pose(*rt, "left", "victory", "above_neck", 1.40);
   for (int mm = 0; mm <= 100; mm += 5)
     frame(*rt, "left", "victory", "above_neck", 1.40 + mm / 1000.0);
+  for (int i = 0; i < 2; ++i) frame(*rt, "left", "victory", "above_neck", 1.50);  // held at the top
   pose(*rt, "left", "closed", "above_neck", 1.50);
   pose(*rt, "left", "one");
   pose(*rt, "left", "closed");

@@ -301,7 +301,7 @@ std::optional<Event> Sequencer::observe(double t, Hand hand, const std::string& 
     h.sequence.clear();
     h.last.clear();
     h.voter.clear();
-    h.tilt_origin_m.reset();
+    h.end_tilt();
     return std::nullopt;
   }
   std::optional<Event> tilted = tilt(hand, pose, zone, height_m);
@@ -347,7 +347,7 @@ std::optional<Event> Sequencer::match(Hand hand) {
         state_ = tr.to;
         for (HandState& each : hands_) {
           each.sequence.clear();
-          each.tilt_origin_m.reset();
+          each.end_tilt();
         }
         return e;
       }
@@ -368,17 +368,26 @@ std::optional<Event> Sequencer::tilt(Hand hand, const std::string& pose, Zone zo
   if (!spec || hand != spec->hand) return std::nullopt;
   HandState& h = hands_[index(hand)];
   if (pose != spec->pose || zone != spec->zone || !std::isfinite(height_m)) {
-    h.tilt_origin_m.reset();  // the next tilt starts where the camera is
+    // A vote's worth of frames without the pose ends the tilt (the next starts where the camera
+    // is); one misclassified frame does not move the origin.
+    if (++h.tilt_misses >= 3) h.end_tilt();
     return std::nullopt;
   }
+  h.tilt_misses = 0;
+  // The median of the last three heights: one frame's tracking jitter does not move the camera.
+  h.tilt_heights.push_back(height_m);
+  if (h.tilt_heights.size() > 3) h.tilt_heights.erase(h.tilt_heights.begin());
+  std::vector<double> sorted = h.tilt_heights;
+  std::sort(sorted.begin(), sorted.end());
+  const double height = sorted.size() == 2 ? (sorted[0] + sorted[1]) / 2 : sorted[sorted.size() / 2];
   if (!h.tilt_origin_m) {
-    h.tilt_origin_m = height_m;
+    h.tilt_origin_m = height;
     h.tilt_origin_degrees = tilt_degrees_;
     return std::nullopt;
   }
   // Whole steps towards zero; the nudge keeps a move of exactly k steps (1.52 - 1.50 m) from
   // landing a rounding error short of k.
-  const double moved = (height_m - *h.tilt_origin_m) * 100.0 / spec->cm_per_step;
+  const double moved = (height - *h.tilt_origin_m) * 100.0 / spec->cm_per_step;
   const double steps = std::trunc(moved + std::copysign(1e-9, moved));
   const int degrees =
       std::clamp(h.tilt_origin_degrees + static_cast<int>(steps) * spec->degrees_per_step, 0,

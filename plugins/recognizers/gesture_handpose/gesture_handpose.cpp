@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -121,18 +122,36 @@ class GestureHandpose : public beckon::Plugin {
         "cloud", [this](const sensor_msgs_msg_dds__PointCloud2_& c) { on_cloud(c); });
   }
 
-  void on_deactivate() override { bodies_.clear(); }
+  void on_deactivate() override {
+    bodies_.clear();
+    pending_.clear();
+    newest_skeleton_ns_ = 0;
+  }
   void on_cleanup() override {
     bodies_.clear();
+    pending_.clear();
     classifier_.reset();
   }
 
  private:
-  struct BodyState {
+  // One skeleton frame of a body.
+  struct BodyFrame {
     pt::Body body;
-    std::string frame_id, label;  // label: labelled recordings (evaluation)
+    std::string label;  // labelled recordings (evaluation)
+  };
+  struct BodyState {
+    std::deque<BodyFrame> frames;  // the latest few, oldest first
     std::uint64_t last_heard = 0;
   };
+  // A cloud waiting for the skeletons of its moment: the skeleton and the cloud of one camera
+  // frame come on two topics, in either order.
+  struct PendingCloud {
+    beckon::geometry::OrganisedCloud cloud;
+    std::int64_t stamp = 0;
+    std::string frame_id;
+  };
+  static constexpr std::size_t kFramesKept = 8;
+  static constexpr std::size_t kCloudsWaiting = 2;
 
   void on_skeleton(const beckon_msg_Skeleton& s) {
     if (!beckon::type_support_of<beckon_msg_Skeleton>().all_finite(&s)) {
@@ -150,31 +169,50 @@ class GestureHandpose : public beckon::Plugin {
       }
       it = bodies_.emplace(body_id, BodyState{}).first;
     }
-    it->second.body = pt::body_of(s);
-    it->second.frame_id = std::string(beckon::str(s.header.frame_id_));
-    it->second.label = std::string(beckon::str(s.label));
+    it->second.frames.push_back({pt::body_of(s), std::string(beckon::str(s.label))});
+    if (it->second.frames.size() > kFramesKept) it->second.frames.pop_front();
     it->second.last_heard = ++heard_;
+    newest_skeleton_ns_ = std::max(newest_skeleton_ns_, it->second.frames.back().body.time_ns);
+    // A cloud is classified once a skeleton of its moment or later has come.
+    while (!pending_.empty() && newest_skeleton_ns_ >= pending_.front().stamp) classify_front();
   }
 
   void on_cloud(const sensor_msgs_msg_dds__PointCloud2_& msg) {
-    beckon::geometry::OrganisedCloud cloud;
+    PendingCloud c;
     try {
-      cloud = beckon::cloud::from_pointcloud2(msg);
+      c.cloud = beckon::cloud::from_pointcloud2(msg);
     } catch (const beckon::cloud::CloudError& e) {
       reject("cloud", e.what());
       return;
     }
-    const std::int64_t stamp = beckon::stamp_ns(msg.header_);
+    c.stamp = beckon::stamp_ns(msg.header_);
+    c.frame_id = std::string(beckon::str(msg.header_.frame_id_));
+    pending_.push_back(std::move(c));
+    // Skeletons already there for it, or too many waiting (a tracker that stopped): go on with
+    // the nearest skeletons there are.
+    while (!pending_.empty() &&
+           (newest_skeleton_ns_ >= pending_.front().stamp || pending_.size() > kCloudsWaiting))
+      classify_front();
+  }
+
+  void classify_front() {
+    const PendingCloud c = std::move(pending_.front());
+    pending_.pop_front();
     for (const auto& [body_id, state] : bodies_) {
-      if (std::llabs(state.body.time_ns - stamp) > max_skew_ns_) continue;  // stale or ahead
-      if (left_) classify(msg, cloud, body_id, state, pt::Side::left);
-      if (right_) classify(msg, cloud, body_id, state, pt::Side::right);
+      // The body's frame nearest the cloud's moment, if near enough.
+      const BodyFrame* best = nullptr;
+      std::int64_t best_dt = max_skew_ns_ + 1;
+      for (const BodyFrame& f : state.frames)
+        if (const std::int64_t dt = std::llabs(f.body.time_ns - c.stamp); dt < best_dt)
+          best_dt = dt, best = &f;
+      if (!best) continue;  // stale or ahead
+      if (left_) classify(c, body_id, *best, pt::Side::left);
+      if (right_) classify(c, body_id, *best, pt::Side::right);
     }
   }
 
-  void classify(const sensor_msgs_msg_dds__PointCloud2_& msg,
-                const beckon::geometry::OrganisedCloud& cloud, const std::string& body_id,
-                const BodyState& state, pt::Side side) {
+  void classify(const PendingCloud& c, const std::string& body_id, const BodyFrame& state,
+                pt::Side side) {
     const pt::Arm& arm = side == pt::Side::left ? state.body.left : state.body.right;
     // The Kinect's hand joint; a tracker without one gives the wrist, which is near enough for a
     // 24 cm crop.
@@ -191,10 +229,10 @@ class GestureHandpose : public beckon::Plugin {
       joints.wrist = point(arm.wrist);
       joints.elbow = point(arm.elbow);
     }
-    const hp::Recognition r = hp::recognise(*classifier_, cloud, joints);
+    const hp::Recognition r = hp::recognise(*classifier_, c.cloud, joints);
 
     beckon::Sample<beckon_msg_HandPose> m;
-    beckon::set_stamp(m->header, beckon::stamp_ns(msg.header_), beckon::str(msg.header_.frame_id_));
+    beckon::set_stamp(m->header, c.stamp, c.frame_id);
     beckon::assign(m->body_id, body_id);
     beckon::assign(m->hand, pt::to_string(side));
     beckon::assign(m->label, r.vote.label);
@@ -225,6 +263,8 @@ class GestureHandpose : public beckon::Plugin {
 
   std::optional<hp::Classifier> classifier_;
   std::map<std::string, BodyState> bodies_;
+  std::deque<PendingCloud> pending_;
+  std::int64_t newest_skeleton_ns_ = 0;
   std::uint64_t heard_ = 0;
   bool left_ = true, right_ = true;
   std::int64_t max_skew_ns_ = 200'000'000;

@@ -116,6 +116,13 @@ class Sequencer {
     double last_t = 0;                    // when the last pose joined the sequence
     std::optional<double> tilt_origin_m;  // height where the tilt pose started
     int tilt_origin_degrees = 0;
+    std::vector<double> tilt_heights;  // the last three heights showing the tilt pose
+    int tilt_misses = 0;               // frames in a row without it
+    void end_tilt() {
+      tilt_origin_m.reset();
+      tilt_heights.clear();
+      tilt_misses = 0;
+    }
   };
   static std::size_t index(Hand hand) { return hand == Hand::left ? 0 : 1; }
   std::optional<Event> confirmed(double t, Hand hand, const std::string& pose, Zone zone);
