@@ -71,5 +71,16 @@ TEST(Files, TempDirIsFreshAndGoesAwayWithItsFiles) {
   fs::remove_all(kept);
 }
 
+TEST(FindInFolders, TheFirstFolderThatHoldsTheFile) {
+  TempDir a("find-a"), b("find-b");
+  b.write("db.json", "{}");
+  const std::string folders = (a.path() / "missing").string() + "::" + a.path().string() + ":" + b.path().string();
+  EXPECT_EQ(find_in_folders(folders, "db.json"), b.path() / "db.json");
+  a.write("db.json", "{}");
+  EXPECT_EQ(find_in_folders(folders, "db.json"), a.path() / "db.json");
+  EXPECT_FALSE(find_in_folders(folders, "other.json"));
+  EXPECT_FALSE(find_in_folders("", "db.json"));
+}
+
 }  // namespace
 }  // namespace beckon::files

@@ -33,5 +33,12 @@ TEST(Format, NearestNamesBestFirstAndNotTooFar) {
   EXPECT_EQ(nearest("text.consol", types, 1), std::vector<std::string>{"text.console"});
 }
 
+TEST(Split, NonEmptyItemsInOrder) {
+  EXPECT_EQ(split("closed,one,,five", ','), (std::vector<std::string>{"closed", "one", "five"}));
+  EXPECT_EQ(split(",a,", ','), std::vector<std::string>{"a"});
+  EXPECT_TRUE(split("", ',').empty());
+  EXPECT_EQ(split("a:b", ':'), (std::vector<std::string>{"a", "b"}));
+}
+
 }  // namespace
 }  // namespace beckon::text

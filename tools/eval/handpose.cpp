@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "beckon/handpose/training.hpp"
+#include "beckon/text/format.hpp"
 #include "beckon/json.hpp"
 #include "beckon/plot/confusion.hpp"
 #include "beckon/plot/stats.hpp"
@@ -27,18 +28,10 @@ struct HandposeOptions {
   TrainOptions training;
 };
 
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 int run_handpose(HandposeOptions o) {
   Selection selection;
-  selection.labels = split_list(o.poses);
+  selection.labels = text::split(o.poses, ',');
   if (!o.hand.empty()) {
     selection.hand = pointing::parse_side(o.hand);
     if (!selection.hand)

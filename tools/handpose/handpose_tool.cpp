@@ -11,6 +11,7 @@
 
 #include "beckon/cli/cli.hpp"
 #include "beckon/handpose/training.hpp"
+#include "beckon/text/format.hpp"
 #include "beckon/handsynth/handsynth.hpp"
 
 namespace beckon {
@@ -20,14 +21,6 @@ namespace fs = std::filesystem;
 using handpose::Dataset;
 using handpose::LabelledCloud;
 
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 pointing::Zone zone_of(const handsynth::Frame& f) {
   if (f.hand_joint.z > f.neck.z) return pointing::Zone::above_neck;
@@ -46,7 +39,7 @@ struct SynthOptions {
 
 int run_synth(const SynthOptions& o) {
   std::vector<handsynth::Pose> poses;
-  for (const std::string& name : split_list(o.poses)) {
+  for (const std::string& name : text::split(o.poses, ',')) {
     const auto pose = handsynth::parse_pose(name);
     if (!pose)
       throw std::invalid_argument("--poses: unknown pose '" + name +
@@ -54,7 +47,7 @@ int run_synth(const SynthOptions& o) {
     poses.push_back(*pose);
   }
   std::vector<pointing::Side> hands;
-  for (const std::string& name : split_list(o.hands)) {
+  for (const std::string& name : text::split(o.hands, ',')) {
     const auto side = pointing::parse_side(name);
     if (!side) throw std::invalid_argument("--hands: '" + name + "' is not left or right");
     hands.push_back(*side);
@@ -99,7 +92,7 @@ struct TrainCliOptions {
 
 handpose::Selection selection_of(const std::string& poses, const std::string& hand) {
   handpose::Selection s;
-  s.labels = split_list(poses);
+  s.labels = text::split(poses, ',');
   if (!hand.empty()) {
     s.hand = pointing::parse_side(hand);
     if (!s.hand) throw std::invalid_argument("--hand: '" + hand + "' is not left or right");

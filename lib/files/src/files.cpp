@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -81,6 +82,20 @@ fs::path TempDir::write(const std::string& name, std::string_view text) const {
   out.write(text.data(), static_cast<std::streamsize>(text.size()));
   if (!out) throw FileError(file.string() + ": cannot write");
   return file;
+}
+
+std::optional<fs::path> find_in_folders(std::string_view folders, std::string_view name) {
+  const std::string list(folders);
+  for (std::size_t start = 0; start <= list.size();) {
+    const std::size_t end = std::min(list.find(':', start), list.size());
+    if (end > start) {
+      const fs::path candidate = fs::path(list.substr(start, end - start)) / std::string(name);
+      std::error_code ec;
+      if (fs::exists(candidate, ec)) return candidate;
+    }
+    start = end + 1;
+  }
+  return std::nullopt;
 }
 
 }  // namespace beckon::files

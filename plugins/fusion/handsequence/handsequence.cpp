@@ -12,6 +12,7 @@
 #include <string>
 
 #include "beckon/handsequence/machine.hpp"
+#include "beckon/files/files.hpp"
 #include "beckon/plugin.hpp"
 
 #ifndef BECKON_HANDSEQUENCE_DIRS
@@ -28,16 +29,9 @@ constexpr std::size_t kMaxBodies = 16;
 
 fs::path machine_path(const std::string& configured) {
   if (!configured.empty()) return configured;
-  const std::string dirs = BECKON_HANDSEQUENCE_DIRS;
-  for (std::size_t start = 0; start <= dirs.size();) {
-    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
-    const fs::path candidate = fs::path(dirs.substr(start, end - start)) / kShippedMachine;
-    std::error_code ec;
-    if (fs::exists(candidate, ec)) return candidate;
-    start = end + 1;
-  }
-  throw std::runtime_error(std::string("parameter 'machine' is empty and the shipped ") +
-                           kShippedMachine + " was not found in " + BECKON_HANDSEQUENCE_DIRS);
+  if (auto found = beckon::files::find_in_folders(BECKON_HANDSEQUENCE_DIRS, kShippedMachine)) return *found;
+  throw std::runtime_error(std::string("parameter 'machine' is empty and the shipped ") + kShippedMachine +
+                           " was not found in " + BECKON_HANDSEQUENCE_DIRS);
 }
 
 // Commands that keep the robot moving until the next one: these need a keep-alive.

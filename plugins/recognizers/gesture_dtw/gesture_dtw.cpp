@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 
+#include "beckon/files/files.hpp"
 #include "beckon/plugin.hpp"
 #include "beckon/gesture/database.hpp"
 #include "beckon/gesture/recognizer.hpp"
@@ -26,14 +27,7 @@ constexpr const char* kShippedDatabase = "msr-action3d.json";
 // The configured database, or the shipped one from the source tree or the install prefix.
 fs::path database_path(const std::string& configured) {
   if (!configured.empty()) return configured;
-  std::string dirs = BECKON_GESTURE_DB_DIRS;
-  for (std::size_t start = 0; start <= dirs.size();) {
-    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
-    const fs::path candidate = fs::path(dirs.substr(start, end - start)) / kShippedDatabase;
-    std::error_code ec;
-    if (fs::exists(candidate, ec)) return candidate;
-    start = end + 1;
-  }
+  if (auto found = beckon::files::find_in_folders(BECKON_GESTURE_DB_DIRS, kShippedDatabase)) return *found;
   throw std::runtime_error(std::string("parameter 'database' is empty and the shipped ") + kShippedDatabase +
                            " was not found in " + BECKON_GESTURE_DB_DIRS);
 }

@@ -15,6 +15,7 @@
 
 #include "beckon/cloud/pointcloud2.hpp"
 #include "beckon/handpose/training.hpp"
+#include "beckon/files/files.hpp"
 #include "beckon/plugin.hpp"
 #include "beckon/pointing/body.hpp"
 
@@ -33,16 +34,9 @@ constexpr const char* kShippedDatabase = "charlie-poses.json";
 // The configured database, or the shipped one from the source tree or the install prefix.
 fs::path database_path(const std::string& configured) {
   if (!configured.empty()) return configured;
-  const std::string dirs = BECKON_HANDPOSE_DB_DIRS;
-  for (std::size_t start = 0; start <= dirs.size();) {
-    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
-    const fs::path candidate = fs::path(dirs.substr(start, end - start)) / kShippedDatabase;
-    std::error_code ec;
-    if (fs::exists(candidate, ec)) return candidate;
-    start = end + 1;
-  }
-  throw std::runtime_error(std::string("parameter 'database' is empty and the shipped ") +
-                           kShippedDatabase + " was not found in " + BECKON_HANDPOSE_DB_DIRS);
+  if (auto found = beckon::files::find_in_folders(BECKON_HANDPOSE_DB_DIRS, kShippedDatabase)) return *found;
+  throw std::runtime_error(std::string("parameter 'database' is empty and the shipped ") + kShippedDatabase +
+                           " was not found in " + BECKON_HANDPOSE_DB_DIRS);
 }
 
 constexpr std::size_t kMaxBodies =

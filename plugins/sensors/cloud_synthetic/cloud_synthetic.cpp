@@ -14,6 +14,7 @@
 
 #include "beckon/cloud/pointcloud2.hpp"
 #include "beckon/handsynth/handsynth.hpp"
+#include "beckon/files/files.hpp"
 #include "beckon/plugin.hpp"
 #include "beckon/skeleton/joints.hpp"
 
@@ -43,16 +44,9 @@ struct Step {
 
 fs::path script_path(const std::string& configured) {
   if (!configured.empty()) return configured;
-  const std::string dirs = BECKON_SYNTHETIC_SCRIPT_DIRS;
-  for (std::size_t start = 0; start <= dirs.size();) {
-    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
-    const fs::path candidate = fs::path(dirs.substr(start, end - start)) / kShippedScript;
-    std::error_code ec;
-    if (fs::exists(candidate, ec)) return candidate;
-    start = end + 1;
-  }
-  throw std::runtime_error(std::string("parameter 'script' is empty and the shipped ") +
-                           kShippedScript + " was not found in " + BECKON_SYNTHETIC_SCRIPT_DIRS);
+  if (auto found = beckon::files::find_in_folders(BECKON_SYNTHETIC_SCRIPT_DIRS, kShippedScript)) return *found;
+  throw std::runtime_error(std::string("parameter 'script' is empty and the shipped ") + kShippedScript +
+                           " was not found in " + BECKON_SYNTHETIC_SCRIPT_DIRS);
 }
 
 std::vector<Step> read_script(const fs::path& file) {

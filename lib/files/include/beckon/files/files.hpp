@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -35,6 +36,10 @@ class PartialFile {
   std::filesystem::path partial_;
   bool committed_ = false;
 };
+
+// The first of a colon-separated list of folders that holds `name`: how a plugin finds a file it
+// ships (its source tree, then the install prefix). nullopt when none does.
+std::optional<std::filesystem::path> find_in_folders(std::string_view folders, std::string_view name);
 
 // A new, empty directory under the system's temp dir, removed with everything in it.
 class TempDir {

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace beckon::text {
@@ -16,5 +17,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b);
 // max(3, |name| / 2) edits.
 std::vector<std::string> nearest(const std::string& name, const std::vector<std::string>& candidates,
                                  std::size_t count = 3);
+
+// The non-empty items of a list written with a separator: split("a,,b", ',') is {"a", "b"}.
+std::vector<std::string> split(std::string_view text, char separator);
 
 }  // namespace beckon::text
