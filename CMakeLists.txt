@@ -33,6 +33,10 @@ if(BECKON_SANITIZE)
   list(APPEND BECKON_WARNINGS -Wno-maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen switches to its own aligned allocator, while Debian's PCL (built without
+  # ASan) frees with free(): a cloud allocated on one side and freed on the other crashes. glibc's
+  # malloc is 16-byte aligned on x86-64, so tell Eigen to use it, as PCL's build does.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 include(cmake/BeckonDependencies.cmake)

@@ -9,11 +9,7 @@
 # Builds first when there is no build yet (as root on Debian 12, like tools/demo.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ ! -x build/bin/beckon ]; then
-  bash tools/setup.sh
-  bash tools/build.sh
-fi
-export CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$PWD/tools/cyclonedds-loopback.xml}
+source tools/ensure-built.sh
 out=build/demo/scitos
 rm -rf "$out" && mkdir -p "$out/speech"
 espeak-ng -w "$out/speech/1-kitchen.wav" "go to the kitchen"

@@ -21,10 +21,11 @@ steps:
   - {hand: left, pose: rest, frames: 4}
   - {hand: right, pose: closed, frames: 6}
   - {hand: right, pose: rest, frames: 4}
-  # Step 4: tilt the camera, the V sign above the neck rising 10 cm (5 steps of 5 degrees), halt.
+  # Step 4: tilt the camera, the V sign above the neck rising 11 cm (5 whole steps of 2 cm, 5
+  # degrees each; the top half a step from a boundary, so the last step does not hang on jitter), halt.
   - {hand: left, pose: victory, zone: above_neck, frames: 6}
-  - {hand: left, pose: victory, zone: above_neck, frames: 21, rise_cm: 10}
-  - {hand: left, pose: victory, zone: above_neck, frames: 3, offset_cm: 10}
+  - {hand: left, pose: victory, zone: above_neck, frames: 21, rise_cm: 11}
+  - {hand: left, pose: victory, zone: above_neck, frames: 3, offset_cm: 11}
   - {hand: left, pose: closed, zone: above_neck, frames: 6}
   - {hand: left, pose: rest, frames: 4}
   # Step 5: turn left out of the way, halt.

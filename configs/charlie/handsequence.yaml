@@ -16,7 +16,7 @@ states:
   - TURN_RIGHT
   - name: TILT
     # 2 cm of hand height = 5 degrees of camera, within 135 degrees (seed 004, section 3.4).
-    tilt: {hand: left, pose: victory, zone: above_neck, cm_per_step: 2, degrees_per_step: 5, max_degrees: 135, start_degrees: 45}
+    tilt: {hand: left, pose: victory, zone: above_neck, cm_per_step: 2, degrees_per_step: 5, max_degrees: 135, start_degrees: 45, reverse_hysteresis: 0.25}
 transitions:
   # Unlocking and locking: the same three left-hand poses (Experiment 4, steps 2 and 6).
   - {from: OFF, hand: left, zone: neck_to_hips, sequence: [five, victory, five], to: ON, action: stop}

@@ -21,6 +21,7 @@ struct DeploymentOptions {
   // run only
   std::optional<double> duration_s;
   std::string bus_log;
+  std::vector<std::string> bus_log_topics;
   std::string log_level = "info";
 };
 
@@ -54,6 +55,7 @@ int run(const DeploymentOptions& o) {
   if (!d) return kBadInput;
   host::Runtime::Options options;
   options.bus_log = o.bus_log;
+  options.bus_log_topics = o.bus_log_topics;
   const std::vector<std::string> levels = {"debug", "info", "warn", "error"};
   options.log_level = static_cast<beckon_log_level>(std::find(levels.begin(), levels.end(), o.log_level) - levels.begin());
   try {
@@ -99,6 +101,9 @@ void add_deployment_commands(CLI::App& beckon, Builtins& out) {
       ->check(at_least(0));
   run_cmd->add_option("--bus-log", run_options->bus_log, "write every sample on the deployment's topics as JSON lines")
       ->type_name("FILE");
+  run_cmd->add_option("--bus-log-topic", run_options->bus_log_topics,
+                      "log only this topic (repeat for more; default: every topic; a topic no instance uses is ignored)")
+      ->type_name("TOPIC");
   run_cmd->add_option("--log-level", run_options->log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
   out.push_back({run_cmd, [run_options] { return run(*run_options); }});

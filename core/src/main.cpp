@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 constexpr const char* kUsage = R"(usage: beckon COMMAND [ARGS] [--help]
 
 Deployments
-  run CONFIG [--set inst.param=value]... [--duration S] [--bus-log FILE] [--log-level L] [--clock C]
+  run CONFIG [--set inst.param=value]... [--duration S] [--bus-log FILE [--bus-log-topic T]...] [--log-level L] [--clock C]
                          start every instance of CONFIG and run until the duration passes,
                          every source has ended its input, or SIGINT/SIGTERM
   validate CONFIG [--set inst.param=value]...

@@ -722,7 +722,9 @@ Runtime::Runtime(Deployment deployment, Options options)
     for (const ResolvedInstance& inst : deployment_.instances)
       for (const ResolvedPort& p : inst.ports) topics.emplace(p.topic, p.type_name);
     if (options_.publish_health) topics.emplace(kHealthTopic, "beckon::msg::Health");
+    const auto& only = options_.bus_log_topics;
     for (const auto& [name, type_name] : topics) {
+      if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
       const TypeSupport* type = find_type(type_name);
       if (!type) continue;
       LogTopic lt{name, type, Entity(dds_create_topic(participant_.get(), type->descriptor, name.c_str(), nullptr, nullptr)), {}};

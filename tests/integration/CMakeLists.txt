@@ -118,4 +118,8 @@ endforeach()
 # Clouds through the CLI: cloud.file, beckon record, beckon play and replay.file.
 if(BECKON_WITH_PCL)
   target_sources(beckon_integration_tests PRIVATE cloud_test.cpp)
+  # Charlie end to end through `beckon eval scenario`, and a user's own captures imported.
+  if(BECKON_WITH_BEAST)
+    target_sources(beckon_integration_tests PRIVATE charlie_scenario_test.cpp)
+  endif()
 endif()

@@ -165,6 +165,27 @@ TEST(HandposeExtract, TheWristCutDropsTheForearm) {
   // Without an elbow there is no forearm direction: the hand stays whole.
   const auto no_elbow = hp::extract_hand(c, hp::ArmJoints{arm.hand, arm.wrist, std::nullopt}, o);
   EXPECT_EQ(no_elbow.points.size(), 160u);
+  // A wrist joint past nearly the whole cluster leaves a handful: no hand, and why.
+  const hp::ArmJoints past{{1.0f, 0.0f, 0.08f}, Point3f{1.0f, 0.0f, 0.1395f}, Point3f{1.0f, 0.0f, -0.2f}};
+  const auto sliver = hp::extract_hand(c, past, o);
+  EXPECT_FALSE(sliver.found());
+  EXPECT_NE(sliver.reason.find("points beyond the wrist"), std::string::npos) << sliver.reason;
+}
+
+// PCL's ESF samples triangles until it has 20000: on a few points, or points on a line, it would
+// never return (a live stream hung on a 3-point hand). Both are refused instead.
+TEST(HandposeEsf, TooFewPointsOrALineAreRefusedNotHungOn) {
+  std::vector<Point3f> few;
+  for (int i = 0; i < 5; ++i) few.push_back({1.0f, 0.01f * float(i), 0.02f * float(i % 2)});
+  EXPECT_THROW(hp::esf(few), std::invalid_argument);
+  std::vector<Point3f> line;
+  for (int i = 0; i < 200; ++i) line.push_back({1.0f + 0.001f * float(i), 0.002f * float(i), -0.001f * float(i)});
+  try {
+    hp::esf(line);
+    ADD_FAILURE() << "a line was described";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("one line"), std::string::npos) << e.what();
+  }
 }
 
 TEST(HandposeEsf, RotationLeavesItAlmostUnchangedAndShapesDiffer) {

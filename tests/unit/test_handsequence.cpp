@@ -244,6 +244,49 @@ TEST(HandSequence, OneBadFrameNeitherTiltsNorMovesTheOrigin) {
   EXPECT_EQ(p.events.back().tilt_degrees, 55);
 }
 
+// A hand held near a step's boundary (its height jittering by millimetres) moves the camera once:
+// turning back needs a quarter of a step beyond the boundary, going on does not.
+TEST(HandSequence, AHandAtAStepBoundaryDoesNotMakeTheCameraFlicker) {
+  Person p = unlocked();
+  p.pose(Hand::left, "victory", Zone::above_neck, 1.50);
+  p.events.clear();
+  const auto hold = [&](double height) {
+    for (int i = 0; i < 3; ++i) p.frame(Hand::left, "victory", Zone::above_neck, height);
+  };
+  hold(1.50);
+  hold(1.521);  // just past 1 step
+  ASSERT_EQ(p.events.size(), 1u);
+  EXPECT_EQ(p.events.back().tilt_degrees, 50);
+  for (const double h : {1.518, 1.522, 1.517, 1.523, 1.516}) hold(h);  // 2 to 4 mm below and above
+  EXPECT_EQ(p.events.size(), 1u) << "jitter round the boundary: still 50 degrees";
+  hold(1.541);  // on up: at the next boundary at once
+  ASSERT_EQ(p.events.size(), 2u);
+  EXPECT_EQ(p.events.back().tilt_degrees, 55);
+  hold(1.538);
+  EXPECT_EQ(p.events.size(), 2u) << "back 3 mm: within the hysteresis";
+  hold(1.534);
+  ASSERT_EQ(p.events.size(), 3u) << "back 7 mm: the hand really went down";
+  EXPECT_EQ(p.events.back().tilt_degrees, 50);
+}
+
+// A deployment may start unlocked; an unknown state is named with the machine's states.
+TEST(HandSequence, AMachineCanStartInAnotherState) {
+  Person p(load(kShipped));
+  p.machine.start_in("ON");
+  EXPECT_EQ(p.machine.state(), "ON");
+  p.pose(Hand::right, "five");
+  EXPECT_EQ(p.actions(), std::vector<std::string>{"forward"});
+  p.machine.reset();
+  EXPECT_EQ(p.machine.state(), "OFF") << "a reset still locks it";
+  try {
+    p.machine.start_in("UNLOCKED");
+    ADD_FAILURE() << "an unknown state was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no state 'UNLOCKED' in the machine (OFF, ON, FORWARD"), std::string::npos)
+        << e.what();
+  }
+}
+
 // Seed 004's Experiment 4 through the shipped machine: unlock with three left-hand poses, drive
 // to the entrance, halt, tilt the camera up to the visitor's face, halt, lock. What reaches the
 // robot is exactly Table 7's commands, in order, and nothing while the hands rest between steps.

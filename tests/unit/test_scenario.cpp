@@ -347,4 +347,83 @@ TEST(ScenarioVerdict, ReadsCommandsIntentsGesturesAndOdometryFromABusLog) {
   EXPECT_DOUBLE_EQ(*o.x, 0.5);
 }
 
+// A deployment that makes its own input (a scripted cloud.synthetic): no tracks, no events, a
+// per-case set, the clock it needs; commands checked by their other slots too.
+TEST(ScenarioFormat, InputsNoneCasesHaveSetsAndNoEvents) {
+  TempDir dir;
+  dir.write("deploy.yaml", "beckon: 1\ninstances: []\n");
+  const fs::path file = dir.write(
+      "own.yaml",
+      "beckon-scenario: 1\ndeployment: deploy.yaml\ninputs: none\nclock: realtime\ncases:\n"
+      "  - name: tilt\n    set: [camera.script=./script.yaml]\n"
+      "    expect: [{action: tilt, slots: {degrees: 50}}]\n");
+  const Scenario s = read_scenario(file);
+  EXPECT_TRUE(s.own_inputs);
+  EXPECT_EQ(s.clock, "realtime");
+  ASSERT_EQ(s.cases.size(), 1u);
+  EXPECT_TRUE(s.cases[0].events.empty());
+  EXPECT_EQ(s.cases[0].set, std::vector<std::string>{"camera.script=" + (dir.path() / "script.yaml").string()})
+      << "relative to the scenario";
+  ASSERT_EQ(s.cases[0].expect.size(), 1u);
+  EXPECT_EQ(s.cases[0].expect[0].numbers, (std::map<std::string, double>{{"degrees", 50}}));
+
+  Observed o;
+  o.commands.push_back(command("tilt", {"gesture"}));
+  o.commands[0].slots = {{"degrees", "50"}};
+  EXPECT_TRUE(judge(s.cases[0], o).pass);
+  o.commands[0].slots = {{"degrees", "55"}};
+  const Verdict wrong = judge(s.cases[0], o);
+  ASSERT_FALSE(wrong.pass);
+  EXPECT_NE(wrong.problems[0].find("expected degrees=50.0, got tilt degrees=55"), std::string::npos) << wrong.problems[0];
+  o.commands[0].slots.clear();
+  EXPECT_FALSE(judge(s.cases[0], o).pass) << "a slot that is not there";
+
+  const auto refused = [&](const std::string& text, const std::string& what) {
+    try {
+      read_scenario(dir.write("bad.yaml", "beckon-scenario: 1\ndeployment: deploy.yaml\n" + text));
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  refused("inputs: none\ncases:\n  - name: x\n    events: [{at: 1, say: go}]\n    expect: []\n",
+          "bad.yaml:6:13: with 'inputs: none'");
+  refused("clock: sometimes\ncases:\n  - name: x\n    events: [{at: 1, say: go}]\n    expect: []\n",
+          "bad.yaml:3:8: clock is replay or realtime");
+  refused("cases:\n  - name: x\n    events: [{at: 1, say: go}]\n    expect: [{action: tilt, slots: {degrees: up}}]\n",
+          "a slot must be a number");
+}
+
+// fusion.handsequence repeats a moving command as a keep-alive: the repeats are one command.
+TEST(ScenarioVerdict, KeepAlivesAreNotNewCommands) {
+  TempDir dir;
+  Scenario s;
+  std::ofstream log(dir.path() / "bus.jsonl");
+  const auto intent = [&](std::int64_t t_ns, const std::string& action, const std::string& text) {
+    log << recording::sample_line(
+               t_ns, "beckon/command", "beckon::msg::Intent",
+               json::parse(R"({"header":{"stamp":{"sec":0,"nanosec":0},"frame_id":""},"action":")" + action +
+                           R"(","slots":[],"confidence":1,"modalities":["gesture"],"source":"sequences","text":")" +
+                           text + R"("})"))
+        << "\n";
+  };
+  intent(1'000'000'000, "forward", "ON -> FORWARD");
+  intent(1'100'000'000, "forward", "keep-alive");
+  intent(1'200'000'000, "forward", "keep-alive");
+  intent(1'300'000'000, "stop", "FORWARD -> ON");
+  intent(1'400'000'000, "forward", "ON -> FORWARD");
+  log << R"({"t":2000000000,"topic":"charlie/odom","type":"beckon::msg::Odometry","data":{"header":{"stamp":{"sec":2,"nanosec":0},"frame_id":"odom"},"x":0.25,"y":0.5,"yaw":1.5707963,"linear":0,"angular":0}})"
+      << "\n";
+  log.close();
+  s.odometry_topic = "charlie/odom";
+  const Observed o = read_bus_log(s, dir.path() / "bus.jsonl");
+  ASSERT_EQ(o.commands.size(), 3u);
+  EXPECT_EQ(o.commands[0].action, "forward");
+  EXPECT_EQ(o.commands[1].action, "stop");
+  EXPECT_EQ(o.commands[2].action, "forward") << "a new forward after the stop is a command";
+  ASSERT_TRUE(o.x && o.yaw_deg) << "beckon's flat odometry is read too";
+  EXPECT_DOUBLE_EQ(*o.x, 0.25);
+  EXPECT_NEAR(*o.yaw_deg, 90, 1e-4);
+}
+
 }  // namespace

@@ -76,6 +76,7 @@ int run_handpose(HandposeOptions o) {
   report["descriptor"] = Json(std::string(to_string(classifier.database().extraction.descriptor)));
   report["wrist_cut"] = Json(classifier.database().extraction.wrist_cut);
   report["voxel_m"] = Json(classifier.database().extraction.voxel_m);
+  report["depth_scale"] = Json(classifier.database().extraction.depth_scale);
   report["k"] = Json(static_cast<std::int64_t>(o.k));
   report["reject_distance"] = Json(classifier.database().reject_distance);
   report["train_s"] = Json(train_s);
@@ -154,6 +155,9 @@ void add_handpose(CLI::App& eval, std::vector<Evaluator>& out) {
                 "keep the forearm in the hand's cluster (seed 004)");
   cmd->add_option("--crop-radius", o->training.extraction.crop_radius_m, "m around the hand joint")
       ->check(cli::at_least(0.01));
+  cmd->add_option("--depth-scale", o->training.extraction.depth_scale,
+                  "the hand's depth about its centroid, scaled before describing (1 = as seen)")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--voxel", o->training.extraction.voxel_m, "voxel grid leaf, m (0 = none)")
       ->check(cli::at_least(0));
   cmd->add_option("--normal-radius", o->training.extraction.normal_radius_m, "m")

@@ -57,15 +57,22 @@ std::string slurp(const fs::path& file) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-// Runs the deployment on tracks; the observations, or why there are none.
-std::optional<Observed> run_deployment(const Scenario& s, const Tracks& tracks, const fs::path& dir, int domain,
-                                       double timeout_s, std::string& output, std::string& problem) {
+// Runs the deployment on tracks (none with `inputs: none`) with the case's own settings; the
+// observations, or why there are none.
+std::optional<Observed> run_deployment(const Scenario& s, const Tracks& tracks, const std::vector<std::string>& sets,
+                                       const fs::path& dir, int domain, double timeout_s, std::string& output,
+                                       std::string& problem) {
   const fs::path bus_log = dir / "bus.jsonl", log = dir / "run.log";
   std::vector<std::string> args = {(self_dir() / "beckon").string(), "run", s.deployment.string(), "--clock",
-                                   "replay", "--bus-log", bus_log.string(),
-                                   "--set", s.audio_instance + ".input=" + tracks.audio.string(),
-                                   "--set", s.skeleton_instance + ".input=" + tracks.skeleton.string()};
+                                   s.clock, "--bus-log", bus_log.string()};
+  // Only what the checks read: a deployment with a depth camera would log gigabytes of clouds.
+  for (const std::string& topic : {s.command_topic, s.intent_topic, s.gesture_topic, s.odometry_topic})
+    args.insert(args.end(), {"--bus-log-topic", topic});
+  if (!s.own_inputs)
+    args.insert(args.end(), {"--set", s.audio_instance + ".input=" + tracks.audio.string(), "--set",
+                             s.skeleton_instance + ".input=" + tracks.skeleton.string()});
   for (const std::string& set : s.set) args.insert(args.end(), {"--set", set});
+  for (const std::string& set : sets) args.insert(args.end(), {"--set", set});
   const int exit = run_program(args, log, {"ROS_DOMAIN_ID=" + std::to_string(domain)}, timeout_s);
   output = slurp(log);
   if (exit != 0) {
@@ -85,12 +92,13 @@ std::vector<Result> run_session(const Scenario& s, const std::vector<const Case*
   for (const Case* c : cases) out.push_back({&s, c, {}, {}, {}});
   try {
     fs::remove_all(dir);
+    if (s.own_inputs) throw ScenarioError(s.file.string() + ": --session needs tracks to join; this scenario has 'inputs: none'");
     Scenario chosen = s;
     chosen.cases.clear();
     for (const Case* c : cases) chosen.cases.push_back(*c);
     const Session session = write_session(chosen, kSessionGap_s, dir);
     std::string output, problem;
-    const auto observed = run_deployment(s, session.tracks, dir, domain, timeout_s, output, problem);
+    const auto observed = run_deployment(s, session.tracks, {}, dir, domain, timeout_s, output, problem);
     for (std::size_t i = 0; i < out.size(); ++i) {
       out[i].output = i == 0 ? output : "";
       if (!observed) {
@@ -113,9 +121,10 @@ Result run_case(const Scenario& s, const Case& c, const fs::path& dir, int domai
   Result r{&s, &c, {}, {}, {}};
   try {
     fs::remove_all(dir);
-    const Tracks tracks = write_tracks(c, s.tail_s, dir);
+    fs::create_directories(dir);
+    const Tracks tracks = s.own_inputs ? Tracks{} : write_tracks(c, s.tail_s, dir);
     std::string problem;
-    const auto observed = run_deployment(s, tracks, dir, domain, timeout_s, r.output, problem);
+    const auto observed = run_deployment(s, tracks, c.set, dir, domain, timeout_s, r.output, problem);
     if (!observed) {
       r.verdict.problems.push_back(problem);
       return r;
@@ -135,7 +144,7 @@ void print_story(const std::string& output) {
   std::istringstream in(output);
   for (std::string line; std::getline(in, line);) {
     static const char* kShown[] = {"ears: heard", "gestures: gesture", "pointing: pointing", "fusion: command",
-                                   "base: ", "grammar: intent"};
+                                   "base: ", "grammar: intent", "sequences: ", "robot: sent"};
     const bool shown = std::any_of(std::begin(kShown), std::end(kShown),
                                    [&](const char* k) { return line.find(k) != std::string::npos; });
     if (shown && line.find(": pose x=") == std::string::npos && line.find("limits") == std::string::npos)
@@ -325,8 +334,10 @@ void add_scenario(CLI::App& eval, std::vector<Evaluator>& out) {
       eval, "scenario", "FILE... [--json] [--jobs N] [--keep DIR] [--verbose] [--timeout S] [options]",
       "Runs each case of each scenario file: writes the case's audio track (speech at its times; `say`\n"
       "spoken by espeak-ng) and skeleton track (clips and pointings at their times, the person standing\n"
-      "in between), runs the scenario's deployment on them with `--clock replay --bus-log`, and checks the\n"
-      "commands on beckon/command and the final odometry against the case's expectations.\n"
+      "in between), runs the scenario's deployment on them with `--clock replay --bus-log` (or the\n"
+      "scenario's clock), and checks the\n"
+      "commands on beckon/command and the final odometry against the case's expectations. With\n"
+      "`inputs: none` the deployment's own sensors make the input (a scripted cloud.synthetic, set per case).\n"
       "Prints PASS/FAIL per case with what was heard, seen and executed, then n, correct and accuracy,\n"
       "overall and per group (docs/scenarios.md describes the format).\n"
       "Exit codes: 0 every case passed, 1 a case failed, 2 bad input (a scenario that cannot be read).");

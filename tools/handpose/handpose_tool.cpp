@@ -1,5 +1,6 @@
-// beckon-handpose (`beckon handpose synth|train|info`): labelled hand clouds and the databases
-// gesture.handpose classifies with (seed 004). `beckon eval handpose` scores a database.
+// beckon-handpose (`beckon handpose synth|import|train|info|inspect`): labelled hand clouds and
+// the databases gesture.handpose classifies with (seed 004). `beckon eval handpose` scores a
+// database.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -10,7 +11,11 @@
 #include <sstream>
 
 #include "beckon/cli/cli.hpp"
+#include "beckon/cloud/pointcloud2.hpp"
 #include "beckon/handpose/training.hpp"
+#include "beckon/msgs.hpp"
+#include "beckon/pointing/body.hpp"
+#include "beckon/recording/recording.hpp"
 #include "beckon/text/format.hpp"
 #include "beckon/handsynth/handsynth.hpp"
 
@@ -81,6 +86,122 @@ int run_synth(const SynthOptions& o) {
   data.save_index();
   std::printf("%zu clouds of %d people (%zu poses, %zu hands) in %s\n", data.clouds.size(),
               o.people, poses.size(), hands.size(), o.output.c_str());
+  return 0;
+}
+
+// --- import: a user's own captures -------------------------------------------------------
+
+struct ImportOptions {
+  std::string recording, output, label, hand = "right", person = "me", body;
+  double from_s = 0, to_s = 1e18, max_skew_s = 0.05, min_confidence = 0.5;
+};
+
+// One body's frame of a recording, as gesture.handpose sees it.
+struct RecordedBody {
+  std::int64_t t_ns = 0;
+  pointing::Body body;
+};
+
+// Clouds of a `beckon record` recording (PointCloud2 and Skeleton samples) as labelled dataset
+// entries: each cloud within [from, to] (seconds from the recording's first sample) with the
+// body's skeleton nearest in time (within max_skew), the hand joint, wrist and elbow as
+// gesture.handpose takes them. Appends to DIR when it already holds a dataset.
+int run_import(const ImportOptions& o) {
+  const auto side = pointing::parse_side(o.hand);
+  if (!side) throw std::invalid_argument("--hand: '" + o.hand + "' is not left or right");
+  if (o.label.empty()) throw std::invalid_argument("--label: the pose these clouds show");
+  const fs::path file(o.recording);
+  const auto fail = [&](const recording::Sample& s, const std::string& what) {
+    return std::invalid_argument(file.string() + ":" + std::to_string(s.line) + ": " + what);
+  };
+  // First pass: the skeletons (small), and the recording's start.
+  std::vector<RecordedBody> bodies;
+  std::optional<std::int64_t> start_ns;
+  {
+    recording::Reader reader(file);
+    while (const auto s = reader.next()) {
+      if (!start_ns) start_ns = s->t_ns;
+      if (s->type != MsgTraits<beckon_msg_Skeleton>::name) continue;
+      Sample<beckon_msg_Skeleton> msg;
+      try {
+        type_support_of<beckon_msg_Skeleton>().from_json(s->data, msg.get());
+      } catch (const JsonError& e) {
+        throw fail(*s, e.what());
+      }
+      if (!o.body.empty() && str(msg->body_id) != o.body) continue;
+      bodies.push_back({s->t_ns, pointing::body_of(*msg)});
+    }
+  }
+  if (bodies.empty())
+    throw std::invalid_argument(file.string() + ": no Skeleton samples" +
+                                (o.body.empty() ? std::string() : " of body '" + o.body + "'") +
+                                ": the hand joint places the crop");
+  const fs::path folder(o.output);
+  Dataset data{folder, {}};
+  if (fs::exists(folder / "index.tsv")) data = Dataset::load(folder);
+  std::set<std::string> taken;
+  for (const LabelledCloud& c : data.clouds) taken.insert(c.file);
+  const auto skew_ns = static_cast<std::int64_t>(o.max_skew_s * 1e9);
+  int imported = 0, unpaired = 0, no_hand = 0, index = 0;
+  recording::Reader reader(file);
+  while (const auto s = reader.next()) {
+    if (s->type != MsgTraits<sensor_msgs_msg_dds__PointCloud2_>::name) continue;
+    const double at_s = static_cast<double>(s->t_ns - *start_ns) * 1e-9;
+    if (at_s < o.from_s || at_s > o.to_s) continue;
+    Sample<sensor_msgs_msg_dds__PointCloud2_> msg;
+    geometry::OrganisedCloud cloud;
+    try {
+      type_support_of<sensor_msgs_msg_dds__PointCloud2_>().from_json(s->data, msg.get());
+      cloud = cloud::from_pointcloud2(*msg);
+    } catch (const std::exception& e) {
+      throw fail(*s, std::string("a cloud that cannot be read: ") + e.what());
+    }
+    const std::int64_t stamp = stamp_ns(msg->header_);
+    const RecordedBody* best = nullptr;
+    for (const RecordedBody& b : bodies)
+      if (std::llabs(b.body.time_ns - stamp) <= skew_ns &&
+          (!best || std::llabs(b.body.time_ns - stamp) < std::llabs(best->body.time_ns - stamp)))
+        best = &b;
+    if (!best) {
+      ++unpaired;
+      continue;
+    }
+    const pointing::Arm& arm = *side == pointing::Side::left ? best->body.left : best->body.right;
+    const pointing::Joint& joint = arm.hand.usable(o.min_confidence) ? arm.hand : arm.wrist;
+    if (!joint.usable(o.min_confidence)) {
+      ++no_hand;
+      continue;
+    }
+    const auto point = [](const pointing::Joint& j) {
+      return geometry::Point3f{static_cast<float>(j.x), static_cast<float>(j.y), static_cast<float>(j.z)};
+    };
+    LabelledCloud entry{"", o.label, *side, o.person, point(joint),
+                        pointing::hand_zone(joint, best->body, o.min_confidence), std::nullopt, std::nullopt};
+    if (&joint != &arm.wrist && arm.wrist.usable(o.min_confidence) && arm.elbow.usable(o.min_confidence)) {
+      entry.wrist = point(arm.wrist);
+      entry.elbow = point(arm.elbow);
+    }
+    do {
+      char name[200];
+      std::snprintf(name, sizeof name, "%s/%s-%s-%04d.pcd", o.person.c_str(), o.label.c_str(),
+                    pointing::to_string(*side), index++);
+      entry.file = name;
+    } while (!taken.insert(entry.file).second);
+    handpose::save_pcd(folder / entry.file, cloud);
+    data.clouds.push_back(std::move(entry));
+    ++imported;
+  }
+  if (imported == 0)
+    throw std::invalid_argument(file.string() + ": no cloud between " + std::to_string(o.from_s) + " and " +
+                                std::to_string(std::min(o.to_s, 1e9)) + " s had a skeleton within " +
+                                std::to_string(o.max_skew_s) + " s with the " + o.hand + " hand tracked (" +
+                                std::to_string(unpaired) + " without a skeleton, " + std::to_string(no_hand) +
+                                " without the hand)");
+  data.save_index();
+  std::printf("%d clouds of '%s' (%s hand, %s) into %s: %zu in the dataset; skipped %d without a skeleton "
+              "within %.3f s, %d without the hand\n",
+              imported, o.label.c_str(), o.hand.c_str(), o.person.c_str(), o.output.c_str(),
+              data.clouds.size(), unpaired, o.max_skew_s, no_hand);
   return 0;
 }
 
@@ -175,7 +296,7 @@ int guarded(const char* verb, F&& f) {
 
 int main(int argc, char** argv) {
   using namespace beckon;
-  cli::Command app("beckon handpose", "(synth | train | info | inspect) [options]",
+  cli::Command app("beckon handpose", "(synth | import | train | info | inspect) [options]",
                    "Labelled hand clouds and hand-pose databases for gesture.handpose (seed 004).\n"
                    "Exit codes: 0 done, 2 bad input.");
   app.require_subcommand(1);
@@ -196,6 +317,26 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("-o,--output", synth.output, "dataset folder")
       ->required()
       ->type_name("DIR");
+
+  ImportOptions import;
+  CLI::App* import_cmd = cli::subcommand(
+      app, "import", "RECORDING -o DIR --label POSE [--hand SIDE] [--person NAME] [--from S] [--to S]",
+      "Adds the clouds of a `beckon record` recording (a Kinect's PointCloud2 and Skeleton topics) to\n"
+      "the dataset DIR as captures of one pose: each cloud with the skeleton nearest in time, the\n"
+      "hand joint, wrist and elbow taken as gesture.handpose takes them. Record each pose, import\n"
+      "each with its label (--from/--to keep the seconds you held it), then `beckon handpose train DIR`.");
+  import_cmd->add_option("recording", import.recording, "a beckon recording (JSON lines)")->required();
+  import_cmd->add_option("-o,--output", import.output, "dataset folder (appended to)")
+      ->required()
+      ->type_name("DIR");
+  import_cmd->add_option("--label", import.label, "the pose shown (closed, one, victory, five, ...)")
+      ->required();
+  import_cmd->add_option("--hand", import.hand, "the hand that shows it: left or right");
+  import_cmd->add_option("--person", import.person, "who: names the files and the person column");
+  import_cmd->add_option("--body", import.body, "only this body id (default: any)");
+  import_cmd->add_option("--from", import.from_s, "seconds from the recording's start")->check(cli::at_least(0));
+  import_cmd->add_option("--to", import.to_s, "seconds from the recording's start")->check(cli::at_least(0));
+  import_cmd->add_option("--max-skew", import.max_skew_s, "cloud to skeleton, s")->check(cli::at_least(0));
 
   TrainCliOptions train;
   CLI::App* train_cmd = cli::subcommand(
@@ -222,6 +363,9 @@ int main(int argc, char** argv) {
       ->check(cli::at_least(0.01));
   train_cmd->add_option("--cluster-tolerance", ex.cluster_tolerance_m, "m")
       ->check(cli::at_least(0.001));
+  train_cmd->add_option("--depth-scale", ex.depth_scale,
+                  "the hand's depth about its centroid, scaled before describing (1 = as seen)")
+      ->check(CLI::Range(0.0, 1.0));
   train_cmd->add_option("--voxel", ex.voxel_m, "voxel grid leaf, m (0 = none)")
       ->check(cli::at_least(0));
   train_cmd
@@ -260,6 +404,7 @@ int main(int argc, char** argv) {
     return guarded("inspect",
                    [&] { return run_inspect(inspect_folder, inspect_limit, inspect_options); });
   if (synth_cmd->parsed()) return guarded("synth", [&] { return run_synth(synth); });
+  if (import_cmd->parsed()) return guarded("import", [&] { return run_import(import); });
   if (train_cmd->parsed()) return guarded("train", [&] { return run_train(train); });
   if (info_cmd->parsed()) return guarded("info", [&] { return run_info(info_file); });
   return cli::kBadInput;

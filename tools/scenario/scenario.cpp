@@ -82,6 +82,24 @@ fs::path path_of(const Where& w, const YAML::Node& n, const fs::path& dir, const
   return p.is_absolute() ? p : (dir / p).lexically_normal();
 }
 
+// inst.param=value items; relative paths in values are written relative to the scenario: they
+// are made absolute, so the host (which resolves against the deployment's folder) finds the same file.
+std::vector<std::string> read_sets(const Where& w, const YAML::Node& set, const fs::path& dir) {
+  if (!set.IsSequence()) w.fail(set, "'set' must be a list of inst.param=value");
+  std::vector<std::string> out;
+  for (const auto& item : set) {
+    std::string v = text_of(w, item, "a set item");
+    const auto eq = v.find('='), dot = v.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+      w.fail(item, "'" + v + "' is not inst.param=value");
+    const std::string value = v.substr(eq + 1);
+    if (!value.empty() && (value.rfind("./", 0) == 0 || value.rfind("../", 0) == 0))
+      v = v.substr(0, eq + 1) + (dir / value).lexically_normal().string();
+    out.push_back(v);
+  }
+  return out;
+}
+
 Event read_event(const Where& w, const YAML::Node& n, const fs::path& dir) {
   check_keys(w, n, {"at", "say", "speech", "skeleton", "point", "hold", "gesture", "variant"}, "an event");
   Event e;
@@ -115,7 +133,7 @@ Event read_event(const Where& w, const YAML::Node& n, const fs::path& dir) {
 }
 
 ExpectedCommand read_expected(const Where& w, const YAML::Node& n) {
-  check_keys(w, n, {"action", "angle", "distance", "angle_tolerance", "distance_tolerance", "modalities"},
+  check_keys(w, n, {"action", "angle", "distance", "angle_tolerance", "distance_tolerance", "modalities", "slots"},
              "an expected command");
   ExpectedCommand c;
   if (!n["action"]) w.fail(n, "an expected command needs 'action'");
@@ -129,20 +147,29 @@ ExpectedCommand read_expected(const Where& w, const YAML::Node& n) {
     for (const auto& m : v) c.modalities.push_back(text_of(w, m, "a modality"));
     std::sort(c.modalities.begin(), c.modalities.end());
   }
+  if (const auto v = n["slots"]) {
+    if (!v.IsMap() || v.size() == 0) w.fail(v, "'slots' must be a mapping of slot names to numbers ({degrees: 50})");
+    for (const auto& kv : v) c.numbers[text_of(w, kv.first, "a slot name")] = number_of(w, kv.second, "a slot", -1e9, 1e9);
+  }
   return c;
 }
 
-Case read_case(const Where& w, const YAML::Node& n, const fs::path& dir) {
-  check_keys(w, n, {"name", "group", "person", "events", "expect", "winner", "pose"}, "a case");
+Case read_case(const Where& w, const YAML::Node& n, const fs::path& dir, bool own_inputs) {
+  check_keys(w, n, {"name", "group", "person", "events", "set", "expect", "winner", "pose"}, "a case");
   Case c;
   c.where = w.at(n);
   if (!n["name"]) w.fail(n, "a case needs a 'name'");
   c.name = text_of(w, n["name"], "name");
   if (const auto v = n["group"]) c.group = text_of(w, v, "group");
   if (const auto v = n["person"]) c.person = path_of(w, v, dir, "person");
+  if (const auto v = n["set"]) c.set = read_sets(w, v, dir);
   const YAML::Node events = n["events"];
-  if (!events || !events.IsSequence() || events.size() == 0) w.fail(n, "a case needs a list of 'events'");
-  for (const auto& e : events) c.events.push_back(read_event(w, e, dir));
+  if (own_inputs) {
+    if (events) w.fail(events, "with 'inputs: none' the deployment makes its own input: a case has no 'events'");
+  } else {
+    if (!events || !events.IsSequence() || events.size() == 0) w.fail(n, "a case needs a list of 'events'");
+    for (const auto& e : events) c.events.push_back(read_event(w, e, dir));
+  }
   const YAML::Node expect = n["expect"], winner = n["winner"];
   if (bool(expect) == bool(winner))
     w.fail(n, "a case needs either 'expect' (the commands, [] for none) or 'winner' (a conflict)");
@@ -186,7 +213,7 @@ Scenario read_scenario(const fs::path& file) {
                         std::to_string(e.mark.column + 1) + ": YAML: " + e.msg);
   }
   if (!root.IsMap()) throw ScenarioError(file.string() + ": a scenario is a YAML mapping (beckon-scenario: 1, ...)");
-  check_keys(w, root, {"beckon-scenario", "deployment", "inputs", "topics", "set", "tail", "cases"}, "a scenario");
+  check_keys(w, root, {"beckon-scenario", "deployment", "inputs", "clock", "topics", "set", "tail", "cases"}, "a scenario");
   if (!root["beckon-scenario"] || root["beckon-scenario"].Scalar() != "1")
     throw ScenarioError(file.string() + ":1:1: a scenario starts with 'beckon-scenario: 1'");
   const fs::path dir = file.parent_path();
@@ -196,10 +223,16 @@ Scenario read_scenario(const fs::path& file) {
   s.deployment = path_of(w, root["deployment"], dir, "deployment");
   if (!fs::is_regular_file(s.deployment))
     w.fail(root["deployment"], "deployment '" + s.deployment.string() + "' is not a file");
-  if (const auto in = root["inputs"]) {
-    check_keys(w, in, {"audio", "skeleton"}, "'inputs'");
+  if (const auto in = root["inputs"]; in && in.IsScalar() && in.Scalar() == "none") {
+    s.own_inputs = true;
+  } else if (in) {
+    check_keys(w, in, {"audio", "skeleton"}, "'inputs' (or 'inputs: none')");
     if (in["audio"]) s.audio_instance = text_of(w, in["audio"], "audio");
     if (in["skeleton"]) s.skeleton_instance = text_of(w, in["skeleton"], "skeleton");
+  }
+  if (const auto v = root["clock"]) {
+    s.clock = text_of(w, v, "clock");
+    if (s.clock != "replay" && s.clock != "realtime") w.fail(v, "clock is replay or realtime, not '" + s.clock + "'");
   }
   if (const auto t = root["topics"]) {
     check_keys(w, t, {"command", "intent", "gesture", "odometry"}, "'topics'");
@@ -208,27 +241,13 @@ Scenario read_scenario(const fs::path& file) {
     if (t["gesture"]) s.gesture_topic = text_of(w, t["gesture"], "gesture");
     if (t["odometry"]) s.odometry_topic = text_of(w, t["odometry"], "odometry");
   }
-  if (const auto set = root["set"]) {
-    if (!set.IsSequence()) w.fail(set, "'set' must be a list of inst.param=value");
-    for (const auto& item : set) {
-      std::string v = text_of(w, item, "a set item");
-      const auto eq = v.find('='), dot = v.find('.');
-      if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-        w.fail(item, "'" + v + "' is not inst.param=value");
-      // Relative paths in values are written relative to the scenario: make them absolute, so
-      // the host (which resolves against the deployment's folder) finds the same file.
-      const std::string value = v.substr(eq + 1);
-      if (!value.empty() && (value.rfind("./", 0) == 0 || value.rfind("../", 0) == 0))
-        v = v.substr(0, eq + 1) + (dir / value).lexically_normal().string();
-      s.set.push_back(v);
-    }
-  }
+  if (const auto set = root["set"]) s.set = read_sets(w, set, dir);
   if (const auto v = root["tail"]) s.tail_s = number_of(w, v, "tail", 0, 60);
   const YAML::Node cases = root["cases"];
   if (!cases || !cases.IsSequence() || cases.size() == 0) w.fail(root, "a scenario needs a list of 'cases'");
   std::set<std::string> names;
   for (const auto& c : cases) {
-    s.cases.push_back(read_case(w, c, dir));
+    s.cases.push_back(read_case(w, c, dir, s.own_inputs));
     if (!names.insert(s.cases.back().name).second) w.fail(c, "two cases are named '" + s.cases.back().name + "'");
   }
   return s;
@@ -674,7 +693,8 @@ bool is_speech(const std::string& modality) { return modality == "speech" || mod
 Observed read_bus_log(const Scenario& s, const fs::path& bus_log) {
   Observed o;
   recording::Reader reader(bus_log);
-  const std::string intent_type{MsgTraits<beckon_msg_Intent>::name}, gesture_type{MsgTraits<beckon_msg_Gesture>::name};
+  const std::string intent_type{MsgTraits<beckon_msg_Intent>::name}, gesture_type{MsgTraits<beckon_msg_Gesture>::name},
+      flat_odometry_type{MsgTraits<beckon_msg_Odometry>::name};
   while (const auto sample = reader.next()) {
     const Json& d = sample->data;
     if (sample->topic == s.command_topic && sample->type == intent_type) {
@@ -685,7 +705,10 @@ Observed read_bus_log(const Scenario& s, const fs::path& bus_log) {
       c.distance_m = number_slot(json::at(d, "slots"), "distance");
       c.confidence = json::to_double(json::at(d, "confidence"));
       for (const Json& m : json::to_array(json::at(d, "modalities"))) c.modalities.push_back(json::to_string(m));
+      for (const Json& kv : json::to_array(json::at(d, "slots")))
+        c.slots[json::to_string(json::at(kv, "key"))] = json::to_string(json::at(kv, "value"));
       c.text = json::to_string(json::at(d, "text"));
+      if (c.text == "keep-alive" && !o.commands.empty() && o.commands.back().action == c.action) continue;
       o.commands.push_back(std::move(c));
     } else if (sample->topic == s.intent_topic && sample->type == intent_type) {
       const double confidence = json::to_double(json::at(d, "confidence"));
@@ -702,7 +725,13 @@ Observed read_bus_log(const Scenario& s, const fs::path& bus_log) {
         o.seen_at.push_back({double(sample->t_ns) * 1e-9, confidence});
         o.best_gesture_confidence = std::max(o.best_gesture_confidence, confidence);
       }
-    } else if (sample->topic == s.odometry_topic) {
+    } else if (sample->topic == s.odometry_topic && sample->type == flat_odometry_type) {
+      o.x = json::to_double(json::at(d, "x"));
+      o.y = json::to_double(json::at(d, "y"));
+      const double yaw = json::to_double(json::at(d, "yaw"));
+      o.yaw_deg = yaw * 180 / std::numbers::pi;
+      o.path.push_back({double(sample->t_ns) * 1e-9, *o.x, *o.y, yaw});
+    } else if (sample->topic == s.odometry_topic) {  // nav_msgs/Odometry
       const Json& pose = json::at(json::at(d, "pose"), "pose");
       const Json& q = json::at(pose, "orientation");
       const double qx = json::to_double(json::at(q, "x")), qy = json::to_double(json::at(q, "y")), qz = json::to_double(json::at(q, "z")),
@@ -747,6 +776,8 @@ std::string describe(const Command& c) {
   std::string out = c.action;
   if (c.angle_deg) out += " angle=" + fixed(*c.angle_deg, 1);
   if (c.distance_m) out += " distance=" + fixed(*c.distance_m, 2);
+  for (const auto& [key, value] : c.slots)
+    if (key != "angle" && key != "distance") out += " " + key + "=" + value;
   out += " (" + fixed(c.confidence, 2) + ", ";
   for (std::size_t i = 0; i < c.modalities.size(); ++i) out += (i ? "+" : "") + c.modalities[i];
   return out + ")";
@@ -806,6 +837,13 @@ Verdict judge(const Case& c, const Observed& o) {
           (!got.distance_m || std::abs(*got.distance_m - *want.distance_m) > want.distance_tolerance_m))
         problem("command " + std::to_string(i + 1) + ": expected distance " + fixed(*want.distance_m, 2) + ", got " +
                 describe(got));
+      for (const auto& [slot, number] : want.numbers) {
+        const auto have = got.slots.find(slot);
+        char* stop = nullptr;
+        const double value = have == got.slots.end() ? NAN : std::strtod(have->second.c_str(), &stop);
+        if (!std::isfinite(value) || *stop != '\0' || std::abs(value - number) > 1e-6)
+          problem("command " + std::to_string(i + 1) + ": expected " + slot + "=" + fixed(number, 1) + ", got " + describe(got));
+      }
     }
   }
   if (c.pose) {

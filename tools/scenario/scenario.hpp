@@ -14,6 +14,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -49,6 +50,7 @@ struct ExpectedCommand {
   std::optional<double> angle_deg, distance_m;
   double angle_tolerance_deg = 5, distance_tolerance_m = 0.05;
   std::vector<std::string> modalities;  // when given: exactly these contributed (any order)
+  std::map<std::string, double> numbers;  // slots: {degrees: 50}: these slots, within 1e-6
 };
 
 // A conflict (Table I case 4): one command, the one of the more confident modality.
@@ -69,6 +71,7 @@ struct Case {
   std::optional<ExpectedWinner> winner;  // instead of expect
   std::optional<ExpectedPose> pose;
   std::filesystem::path person;         // an MSR clip whose first frame is the body; empty: built in
+  std::vector<std::string> set;         // --set inst.param=value for this case only
   std::string where;
 };
 
@@ -77,6 +80,10 @@ struct Scenario {
   std::filesystem::path deployment;
   std::string audio_instance = "recordings";  // an audio.file instance: its `input` gets the track
   std::string skeleton_instance = "camera";   // a skeleton.file instance: likewise
+  // `inputs: none`: the deployment's own sensors make the input (a scripted sensor, set per case
+  // with `set`); no tracks are written and cases have no events.
+  bool own_inputs = false;
+  std::string clock = "replay";  // or realtime
   std::string command_topic = "beckon/command";
   std::string intent_topic = "beckon/intent";
   std::string gesture_topic = "humans/bodies/gesture";
@@ -140,6 +147,7 @@ struct Command {
   std::optional<double> angle_deg, distance_m;
   double confidence = 0;
   std::vector<std::string> modalities;
+  std::map<std::string, std::string> slots;
   std::string text;
 };
 
@@ -158,7 +166,9 @@ struct Observed {
   };
   std::vector<Stamp> heard_at, seen_at;  // same order as heard and seen
 };
-// Reads the bus log of one run.
+// Reads the bus log of one run. A command whose text is "keep-alive" repeats the one before it
+// (fusion.handsequence re-sends a moving command so a backend's stale timer does not stop the
+// robot): it is not a new command.
 Observed read_bus_log(const Scenario& s, const std::filesystem::path& bus_log);
 // What happened from from_s (inclusive) to to_s: one case of a session.
 Observed slice(const Observed& o, double from_s, double to_s);

@@ -75,6 +75,7 @@ void Database::save(const std::filesystem::path& file) const {
                                 {"outlier_stddev", extraction.outlier_stddev},
                                 {"normal_radius_m", extraction.normal_radius_m},
                                 {"wrist_cut", extraction.wrist_cut},
+                                {"depth_scale", extraction.depth_scale},
                                 {"descriptor", to_string(extraction.descriptor)}}},
                               {"distance", to_string(distance)},
                               {"reject_distance", reject_distance},
@@ -113,6 +114,9 @@ Database Database::load(const std::filesystem::path& file) {
     db.extraction.outlier_stddev = e.at("outlier_stddev").get<double>();
     db.extraction.normal_radius_m = e.at("normal_radius_m").get<double>();
     db.extraction.wrist_cut = e.value("wrist_cut", false);
+    db.extraction.depth_scale = e.value("depth_scale", 1.0);
+    if (!(db.extraction.depth_scale >= 0 && db.extraction.depth_scale <= 1))
+      throw fail("extraction.depth_scale " + e.at("depth_scale").dump() + ": from 0 to 1");
     const auto kind = parse_descriptor(e.value("descriptor", "vfh"));
     if (!kind) throw fail("extraction.descriptor " + e.at("descriptor").dump() + ": vfh or esf");
     db.extraction.descriptor = *kind;

@@ -176,9 +176,9 @@ HandCloud extract_hand(const geometry::OrganisedCloud& cloud, const ArmJoints& a
   kept.reserve(hand.points.size());
   for (const Point3f& p : hand.points)
     if ((p.x - w.x) * ax + (p.y - w.y) * ay + (p.z - w.z) * az >= 0) kept.push_back(p);
-  if (kept.size() < 3) {
-    hand.reason =
-        "no points beyond the wrist (" + std::to_string(hand.points.size()) + " in the cluster)";
+  if (kept.size() < kMinDescribedPoints) {
+    hand.reason = "only " + std::to_string(kept.size()) + " points beyond the wrist (" +
+                  std::to_string(hand.points.size()) + " in the cluster)";
     hand.points.clear();
     return hand;
   }
@@ -186,9 +186,33 @@ HandCloud extract_hand(const geometry::OrganisedCloud& cloud, const ArmJoints& a
   return hand;
 }
 
+namespace {
+
+// Whether the points span a triangle: the one farthest from the first, then the one farthest
+// from the line through both, off it by more than a thousandth of their distance.
+bool spans_a_plane(const std::vector<Point3f>& points) {
+  const Point3f& a = points.front();
+  const auto squared = [](double x, double y, double z) { return x * x + y * y + z * z; };
+  const Point3f* b = &a;
+  for (const Point3f& p : points)
+    if (squared(p.x - a.x, p.y - a.y, p.z - a.z) > squared(b->x - a.x, b->y - a.y, b->z - a.z)) b = &p;
+  const double ux = b->x - a.x, uy = b->y - a.y, uz = b->z - a.z, length2 = squared(ux, uy, uz);
+  if (!(length2 > 0)) return false;
+  double farthest2 = 0;  // squared distance from the line, times length2
+  for (const Point3f& p : points) {
+    const double vx = p.x - a.x, vy = p.y - a.y, vz = p.z - a.z;
+    farthest2 = std::max(farthest2, squared(uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx));
+  }
+  return farthest2 > 1e-6 * length2 * length2;
+}
+
+}  // namespace
+
 Descriptor esf(const std::vector<Point3f>& hand) {
-  if (hand.size() < 3)
-    throw std::invalid_argument("esf: " + std::to_string(hand.size()) + " points");
+  if (hand.size() < kMinDescribedPoints)
+    throw std::invalid_argument("esf: " + std::to_string(hand.size()) + " points (at least " +
+                                std::to_string(kMinDescribedPoints) + ")");
+  if (!spans_a_plane(hand)) throw std::invalid_argument("esf: the points lie on one line");
   const auto cloud = to_pcl(hand);
   pcl::ESFEstimation<pcl::PointXYZ, pcl::ESFSignature640> estimator;
   estimator.setInputCloud(cloud);
@@ -198,8 +222,30 @@ Descriptor esf(const std::vector<Point3f>& hand) {
   return Descriptor(std::begin(signature[0].histogram), std::end(signature[0].histogram));
 }
 
+namespace {
+
+// Every point moved along the ray through the centroid so its depth offset is `scale` times.
+std::vector<Point3f> scale_depth(const std::vector<Point3f>& hand, double scale) {
+  double cx = 0, cy = 0, cz = 0;
+  for (const Point3f& p : hand) cx += p.x, cy += p.y, cz += p.z;
+  const double n = static_cast<double>(hand.size()), norm = std::sqrt(cx * cx + cy * cy + cz * cz);
+  if (hand.empty() || norm <= 0) return hand;
+  const double ux = cx / norm, uy = cy / norm, uz = cz / norm, along = norm / n;
+  std::vector<Point3f> out;
+  out.reserve(hand.size());
+  for (const Point3f& p : hand) {
+    const double d = (p.x * ux + p.y * uy + p.z * uz - along) * (1.0 - scale);
+    out.push_back({static_cast<float>(p.x - d * ux), static_cast<float>(p.y - d * uy),
+                   static_cast<float>(p.z - d * uz)});
+  }
+  return out;
+}
+
+}  // namespace
+
 Descriptor describe(const std::vector<Point3f>& hand, const ExtractionOptions& options) {
-  return options.descriptor == DescriptorKind::esf ? esf(hand) : vfh(hand, options.normal_radius_m);
+  const std::vector<Point3f> seen = options.depth_scale == 1.0 ? hand : scale_depth(hand, options.depth_scale);
+  return options.descriptor == DescriptorKind::esf ? esf(seen) : vfh(seen, options.normal_radius_m);
 }
 
 Descriptor vfh(const std::vector<Point3f>& hand, double normal_radius_m) {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "beckon/text/diagnostic.hpp"
 
@@ -87,12 +88,13 @@ std::optional<Tilt> read_tilt(Reader& r, const YAML::Node& node) {
   if (!node.IsMap()) {
     r.error(node,
             "tilt must be a map (hand, pose, zone, cm_per_step, degrees_per_step, max_degrees, "
-            "start_degrees)");
+            "start_degrees, reverse_hysteresis)");
     return std::nullopt;
   }
   r.unknown_keys(
       node,
-      {"hand", "pose", "zone", "cm_per_step", "degrees_per_step", "max_degrees", "start_degrees"},
+      {"hand", "pose", "zone", "cm_per_step", "degrees_per_step", "max_degrees", "start_degrees",
+       "reverse_hysteresis"},
       "tilt");
   Tilt t;
   if (node["hand"]) {
@@ -116,6 +118,8 @@ std::optional<Tilt> read_tilt(Reader& r, const YAML::Node& node) {
   if (node["max_degrees"]) t.max_degrees = r.number(node["max_degrees"], "max_degrees", 1, 255);
   if (node["start_degrees"])
     t.start_degrees = r.number(node["start_degrees"], "start_degrees", 0, t.max_degrees);
+  if (node["reverse_hysteresis"])
+    t.reverse_hysteresis = r.number(node["reverse_hysteresis"], "reverse_hysteresis", 0.0, 0.9);
   return t;
 }
 
@@ -286,6 +290,19 @@ void Sequencer::reset() {
     if (s.tilt) tilt_degrees_ = s.tilt->start_degrees;
 }
 
+void Sequencer::start_in(const std::string& state) {
+  std::string names;
+  for (const State& s : machine_.states) {
+    if (s.name == state) {
+      reset();
+      state_ = state;
+      return;
+    }
+    names += (names.empty() ? "" : ", ") + s.name;
+  }
+  throw std::invalid_argument("no state '" + state + "' in the machine (" + names + ")");
+}
+
 const State& Sequencer::current() const {
   for (const State& s : machine_.states)
     if (s.name == state_) return s;
@@ -388,10 +405,18 @@ std::optional<Event> Sequencer::tilt(Hand hand, const std::string& pose, Zone zo
   // Whole steps towards zero; the nudge keeps a move of exactly k steps (1.52 - 1.50 m) from
   // landing a rounding error short of k.
   const double moved = (height - *h.tilt_origin_m) * 100.0 / spec->cm_per_step;
-  const double steps = std::trunc(moved + std::copysign(1e-9, moved));
+  const auto whole = [](double m) { return static_cast<int>(std::trunc(m + std::copysign(1e-9, m))); };
+  const int steps = whole(moved);
+  if (steps == h.tilt_steps) return std::nullopt;
+  const int direction = steps > h.tilt_steps ? 1 : -1;
+  // Going on the same way moves at the boundary; turning back needs the hysteresis beyond it.
+  if (h.tilt_direction != 0 && direction != h.tilt_direction &&
+      whole(moved - direction * spec->reverse_hysteresis) == h.tilt_steps)
+    return std::nullopt;
+  h.tilt_steps = steps;
+  h.tilt_direction = direction;
   const int degrees =
-      std::clamp(h.tilt_origin_degrees + static_cast<int>(steps) * spec->degrees_per_step, 0,
-                 spec->max_degrees);
+      std::clamp(h.tilt_origin_degrees + steps * spec->degrees_per_step, 0, spec->max_degrees);
   if (degrees == tilt_degrees_) return std::nullopt;
   tilt_degrees_ = degrees;
   return Event{state_, state_, "tilt", degrees, {pose}, hand};

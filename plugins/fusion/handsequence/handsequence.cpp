@@ -60,6 +60,9 @@ class FusionHandsequence : public beckon::Plugin {
         .params = {Param::path("machine", "",
                                "state machine (YAML); empty = the shipped configs/charlie/"
                                "handsequence.yaml (seed 004's Figure 16 with Table 7)"),
+                   Param::string("initial_state", "",
+                                 "the state each person starts in; empty = the machine's first "
+                                 "(OFF, locked). Stale input still locks it"),
                    Param::real("min_confidence", 0.0,
                                "a pose voted with less confidence counts as no pose")
                        .range(0, 1),
@@ -85,6 +88,14 @@ class FusionHandsequence : public beckon::Plugin {
       machine_ = hs::load(file);
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string("machine: ") + e.what());
+    }
+    initial_state_ = param<std::string>("initial_state");
+    if (!initial_state_.empty()) {
+      try {
+        hs::Sequencer(machine_).start_in(initial_state_);
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(std::string("initial_state: ") + e.what());
+      }
     }
     min_confidence_ = param<double>("min_confidence");
     stale_after_ns_ = beckon::to_nanoseconds(param<double>("stale_after")).count();
@@ -164,7 +175,9 @@ class FusionHandsequence : public beckon::Plugin {
         if (b->second.last_heard < oldest->second.last_heard) oldest = b;
       bodies_.erase(oldest);
     }
-    return bodies_.emplace(id, Body{hs::Sequencer(machine_), ++heard_}).first->second;
+    hs::Sequencer sequencer(machine_);
+    if (!initial_state_.empty()) sequencer.start_in(initial_state_);
+    return bodies_.emplace(id, Body{std::move(sequencer), ++heard_}).first->second;
   }
 
   void send(const std::string& action, int tilt_degrees, const std::string& why,
@@ -187,6 +200,7 @@ class FusionHandsequence : public beckon::Plugin {
   }
 
   hs::Machine machine_;
+  std::string initial_state_;
   double min_confidence_ = 0;
   std::int64_t stale_after_ns_ = 400'000'000;
   beckon::nanoseconds keepalive_period_{100'000'000};

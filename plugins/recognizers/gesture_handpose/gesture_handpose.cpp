@@ -62,8 +62,8 @@ class GestureHandpose : public beckon::Plugin {
         .license = "Apache-2.0",
         .params = {Param::path("database", "",
                                "hand-pose database (beckon handpose train); empty = the shipped "
-                               "one: closed, one, victory, five of either hand, trained on "
-                               "synthetic people"),
+                               "one: closed, one, victory, five (the commands) and three, "
+                               "thumbs_up, pointing of either hand, trained on synthetic people"),
                    Param::integer("k", 10, "models that vote").range(1, 100),
                    Param::string("index", "brute_force", "how the nearest models are found")
                        .one_of({"brute_force", "kdtree"}),

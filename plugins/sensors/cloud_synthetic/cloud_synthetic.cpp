@@ -5,6 +5,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <random>
@@ -39,8 +41,33 @@ struct Step {
   int frames = 6;
   double rise_cm = 0;    // over the step, from the zone's height
   double offset_cm = 0;  // above the zone's height throughout
+  double idle_s = 0;     // > 0: a placeholder for this long of non-command movement (idle_steps)
   int line = 0;
 };
+
+// Hand movement that is no command, for measuring false commands: either hand, in either zone,
+// moving up or down, showing poses outside the shipped machine's vocabulary (three, thumbs-up,
+// pointing) or hanging at rest, for 0.5 to 3 s each. Seeded: the same seed, the same movement.
+std::vector<Step> idle_steps(double seconds, double rate_hz, std::mt19937_64& rng) {
+  static constexpr std::array kPoses = {hs::Pose::three, hs::Pose::thumbs_up, hs::Pose::pointing};
+  std::uniform_int_distribution<int> frames(static_cast<int>(std::ceil(0.5 * rate_hz)),
+                                            static_cast<int>(std::ceil(3 * rate_hz)));
+  std::uniform_int_distribution<int> choice(0, 3);  // the three poses, or rest
+  std::uniform_real_distribution<double> rise(-15, 15), offset(-8, 8), coin(0, 1);
+  std::vector<Step> out;
+  for (int total = 0; total < seconds * rate_hz;) {
+    Step s;
+    s.hand = coin(rng) < 0.5 ? pt::Side::left : pt::Side::right;
+    if (const int c = choice(rng); c < 3) s.pose = kPoses[static_cast<std::size_t>(c)];
+    s.zone = coin(rng) < 0.7 ? pt::Zone::neck_to_hips : pt::Zone::above_neck;
+    s.frames = frames(rng);
+    s.rise_cm = rise(rng);
+    s.offset_cm = offset(rng);
+    total += s.frames;
+    out.push_back(s);
+  }
+  return out;
+}
 
 fs::path script_path(const std::string& configured) {
   if (!configured.empty()) return configured;
@@ -68,11 +95,22 @@ std::vector<Step> read_script(const fs::path& file) {
     };
     if (!n.IsMap())
       throw where("a step is a map: {hand: left, pose: five, zone: neck_to_hips, frames: 6}");
+    if (n["idle"]) {  // {idle: 600}: ten minutes of hand movement that is no command
+      if (n.size() != 1) throw where("an idle step has only 'idle' (seconds)");
+      try {
+        s.idle_s = n["idle"].as<double>();
+      } catch (const YAML::Exception&) {
+        s.idle_s = -1;
+      }
+      if (!(s.idle_s > 0 && s.idle_s <= 24 * 3600)) throw where("idle is seconds, more than 0 and at most a day");
+      out.push_back(s);
+      continue;
+    }
     for (const auto& kv : n) {
       const std::string key = kv.first.as<std::string>();
       if (key != "hand" && key != "pose" && key != "zone" && key != "frames" && key != "rise_cm" &&
           key != "offset_cm")
-        throw where("unknown key '" + key + "' (hand, pose, zone, frames, rise_cm, offset_cm)");
+        throw where("unknown key '" + key + "' (hand, pose, zone, frames, rise_cm, offset_cm; or idle)");
     }
     const auto side = pt::parse_side(n["hand"] ? n["hand"].as<std::string>() : "");
     if (!side) throw where("hand must be left or right");
@@ -125,7 +163,7 @@ class CloudSynthetic : public beckon::Plugin {
         .license = "Apache-2.0",
         .params =
             {Param::path("script", "",
-                         "steps: {hand, pose (or rest), zone, frames, rise_cm}; empty = "
+                         "steps: {hand, pose (or rest), zone, frames, rise_cm, offset_cm} or {idle: seconds}; empty = "
                          "the shipped configs/charlie/experiment4.yaml"),
              Param::integer("person", 900, "seed of the synthetic person").range(0, 1e9),
              Param::integer("seed", 1, "seed of the captures' variation and noise").range(0, 1e9),
@@ -151,10 +189,18 @@ class CloudSynthetic : public beckon::Plugin {
 
   void on_configure() override {
     const fs::path file = script_path(param<std::string>("script"));
-    steps_ = read_script(file);
     person_ = hs::random_person(static_cast<std::uint64_t>(param<std::int64_t>("person")));
     rng_.seed(static_cast<std::uint64_t>(param<std::int64_t>("seed")));
     period_ = beckon::to_nanoseconds(1.0 / param<double>("rate"));
+    steps_.clear();
+    for (const Step& s : read_script(file)) {
+      if (s.idle_s <= 0) {
+        steps_.push_back(s);
+        continue;
+      }
+      const std::vector<Step> idle = idle_steps(s.idle_s, param<double>("rate"), rng_);
+      steps_.insert(steps_.end(), idle.begin(), idle.end());
+    }
     distance_ = param<double>("distance");
     loop_ = param<bool>("loop");
     frame_id_ = param<std::string>("frame_id");

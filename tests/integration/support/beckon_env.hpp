@@ -21,8 +21,9 @@
 namespace beckon::itest {
 
 // DDS domains, one per test that touches the bus: 220..232, 174..179 and 186 here (the Scitos tests,
-// tests/integration/scitos_test.cpp, use 180..184 and 232), the unit tests 150..173, the
-// benchmarks 42..45, the demo 0. `beckon check` and every replay-clock run are isolated (a
+// tests/integration/scitos_test.cpp, use 180..184 and 232; the cloud tests 187, 188; the Charlie
+// tests 210..214; tests/integration/cli_commands_test.cpp 190, 191, 195, 196), the unit tests
+// 150..173, the benchmarks 42..45, the demo 0. `beckon check` and every replay-clock run are isolated (a
 // discovery tag of their own process), so only real-time runs truly need their own domain.
 namespace domain {
 constexpr int kBadRun = 220;

@@ -94,6 +94,7 @@ class Runtime {
  public:
   struct Options {
     std::string bus_log;  // write every sample on the deployment's topics as JSON lines
+    std::vector<std::string> bus_log_topics;  // only these (empty: all); clouds make gigabytes
     beckon_log_level log_level = BECKON_LOG_INFO;
     bool publish_health = true;
     // Hear no other process on the domain (always so under the replay clock); the conformance

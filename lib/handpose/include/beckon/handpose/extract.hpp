@@ -51,6 +51,10 @@ struct ExtractionOptions {
   // in the crop vary with posture and say nothing of the pose. Needs the wrist and elbow.
   bool wrist_cut = false;
   DescriptorKind descriptor = DescriptorKind::vfh;
+  // The hand's depth along the sensor's ray, scaled about its centroid before describing (1 = as
+  // seen). A Kinect's depth steps 11 to 26 mm at 2 to 3 m, coarser than a finger, while its image
+  // plane resolves 4 to 6 mm: flattening keeps the silhouette and damps the depth noise.
+  double depth_scale = 1.0;
   bool operator==(const ExtractionOptions&) const = default;
 };
 
@@ -91,7 +95,11 @@ HandCloud extract_hand(const geometry::OrganisedCloud& cloud, const ArmJoints& a
 // The VFH of a hand cluster seen from the sensor's origin; normals from `normal_radius_m`.
 // std::invalid_argument when fewer than 3 points have a normal.
 Descriptor vfh(const std::vector<geometry::Point3f>& hand, double normal_radius_m);
-// The ESF of a hand cluster (640 bins). std::invalid_argument for fewer than 3 points.
+// Fewer points than this are not a hand to describe (after the wrist cut, say): PCL's ESF loops
+// for ever on a few points that make no triangle.
+inline constexpr std::size_t kMinDescribedPoints = 20;
+// The ESF of a hand cluster (640 bins). std::invalid_argument for fewer than kMinDescribedPoints
+// points or points on one line (no triangle for PCL's ESF to sample: it would never return).
 Descriptor esf(const std::vector<geometry::Point3f>& hand);
 // The descriptor the options name.
 Descriptor describe(const std::vector<geometry::Point3f>& hand, const ExtractionOptions& options);

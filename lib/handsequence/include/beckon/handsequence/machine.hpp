@@ -49,6 +49,9 @@ struct Tilt {
   int degrees_per_step = 5;
   int max_degrees = 135;
   int start_degrees = 45;  // where the camera is before the first tilt
+  // Turning back needs this fraction of a step beyond the boundary: a hand held near one does
+  // not make the camera flicker between two angles (the skeleton's hand jitters by millimetres).
+  double reverse_hysteresis = 0.25;
 };
 
 struct Transition {
@@ -106,6 +109,9 @@ class Sequencer {
   int tilt_degrees() const { return tilt_degrees_; }
   // Back to the initial state with nothing pending (after a reset of the robot link, say).
   void reset();
+  // Into `state` with nothing pending (a deployment that starts unlocked); std::invalid_argument
+  // naming the states when the machine has no such state.
+  void start_in(const std::string& state);
 
  private:
   struct HandState {
@@ -118,10 +124,14 @@ class Sequencer {
     int tilt_origin_degrees = 0;
     std::vector<double> tilt_heights;  // the last three heights showing the tilt pose
     int tilt_misses = 0;               // frames in a row without it
+    int tilt_steps = 0;                // whole steps from the origin the camera was moved
+    int tilt_direction = 0;            // the last move's sign: +1 up, -1 down, 0 none yet
     void end_tilt() {
       tilt_origin_m.reset();
       tilt_heights.clear();
       tilt_misses = 0;
+      tilt_steps = 0;
+      tilt_direction = 0;
     }
   };
   static std::size_t index(Hand hand) { return hand == Hand::left ? 0 : 1; }
