@@ -10,6 +10,7 @@ add_executable(beckon_integration_tests
   replay_test.cpp
   conformance_test.cpp
   grammar_cli_test.cpp
+  pointing_eval_test.cpp
   speech_eval_test.cpp
   gesture_test.cpp
   turtlebot_test.cpp

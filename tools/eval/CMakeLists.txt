@@ -1,7 +1,7 @@
-# beckon-eval: `beckon eval speech|gestures|scenario|handpose`. An evaluator whose libraries a build leaves
+# beckon-eval: `beckon eval speech|gestures|scenario|handpose|pointing`. An evaluator whose libraries a build leaves
 # out says so (unavailable.cpp).
-set(sources main.cpp gestures.cpp unavailable.cpp)
-set(libraries beckon::cli beckon::gesture beckon::plot Threads::Threads)
+set(sources main.cpp gestures.cpp pointing.cpp unavailable.cpp)
+set(libraries beckon::cli beckon::deixis beckon::gesture beckon::plot Threads::Threads)
 set(with_speech 0)
 set(with_scenario 0)
 if(TARGET beckon_speech AND TARGET beckon_audio)

@@ -19,5 +19,6 @@ void add_speech(CLI::App& eval, std::vector<Evaluator>& out);    // speech.cpp
 void add_gestures(CLI::App& eval, std::vector<Evaluator>& out);  // gestures.cpp
 void add_scenario(CLI::App& eval, std::vector<Evaluator>& out);  // scenario.cpp
 void add_handpose(CLI::App& eval, std::vector<Evaluator>& out);  // handpose.cpp
+void add_pointing(CLI::App& eval, std::vector<Evaluator>& out);  // pointing.cpp
 
 }  // namespace beckon::eval
