@@ -1,5 +1,7 @@
 #include "beckon/pointing/pointing.hpp"
 
+#include "beckon/pointing/vector_ops.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -7,15 +9,6 @@
 
 namespace beckon::pointing {
 namespace {
-
-Vec3 operator-(const Vec3& a, const Vec3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec3 operator+(const Vec3& a, const Vec3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-Vec3 operator*(const Vec3& a, double k) { return {a.x * k, a.y * k, a.z * k}; }
-double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 
 // Shorter than this (m) is no segment: coincident joints, a tracker's placeholder.
 constexpr double kMinLength = 1e-3;
