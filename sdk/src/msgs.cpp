@@ -62,7 +62,7 @@ BECKON_FIELDS(beckon_msg_Utterance, F("header", header); F("text", text); F("con
               F("direction", direction));
 BECKON_FIELDS(beckon_msg_Intent, F("header", header); F("action", action); F("slots", slots);
               F("confidence", confidence); F("modalities", modalities); F("source", source);
-              F("text", text));
+              F("text", text); F("speech_start_ns", speech_start_ns); F("speech_end_ns", speech_end_ns));
 BECKON_FIELDS(beckon_msg_VelocityCommand, F("header", header); F("linear", linear);
               F("angular", angular); F("duration", duration); F("source", source));
 BECKON_FIELDS(beckon_msg_Odometry, F("header", header); F("x", x); F("y", y); F("yaw", yaw);
@@ -99,6 +99,13 @@ BECKON_FIELDS(beckon_msg_HandPose, F("header", header); F("body_id", body_id); F
               F("distribution", distribution); F("points", points);
               F("nearest_distance", nearest_distance); F("expected", expected);
               F("source", source));
+BECKON_FIELDS(beckon_msg_WorldObject, F("id", id); F("category", category);
+              F("attributes", attributes); F("position", position); F("extent", extent));
+BECKON_FIELDS(beckon_msg_World, F("header", header); F("objects", objects); F("removed", removed);
+              F("revision", revision); F("source", source));
+BECKON_FIELDS(beckon_msg_Clarification, F("header", header); F("state", state);
+              F("question", question); F("candidates", candidates); F("chosen", chosen);
+              F("reason", reason); F("text", text); F("source", source));
 BECKON_FIELDS(beckon_msg_Ping, F("seq", seq); F("sent_ns", sent_ns); F("payload", payload));
 #undef F
 #undef BECKON_FIELDS
@@ -421,6 +428,8 @@ const std::vector<const TypeSupport*>& all_types() {
       make_support<beckon_msg_Pointing>(),
       make_support<beckon_msg_HandZones>(),
       make_support<beckon_msg_HandPose>(),
+      make_support<beckon_msg_World>(),
+      make_support<beckon_msg_Clarification>(),
       make_support<beckon_msg_Ping>(),
   };
   static const std::vector<const TypeSupport*> list = [] {

@@ -153,3 +153,6 @@ if(TARGET gesture_handpose)
   target_link_libraries(unit_gesture_handpose PRIVATE beckon::handpose beckon::handsynth beckon::cloud beckon::skeleton)
   add_dependencies(unit_gesture_handpose gesture_handpose)
 endif()
+# world.objects and fusion.grounding on the bus (issue 14): grounded commands, questions, answers.
+beckon_unit_test(unit_grounding_plugin 197 test_grounding_plugin.cpp)
+add_dependencies(unit_grounding_plugin fusion_grounding world_objects)

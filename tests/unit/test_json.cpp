@@ -185,6 +185,11 @@ void fill_sequences(std::string_view type, Json& v) {
     v["data"] = Json("AAF/gP8=");  // uint8 limits 0, 1, 127, 128, 255 as base64
   } else if (type == "beckon::msg::HandPose") {
     v["distribution"] = json::parse(R"([{"label":"five","probability":0.75,"distance":12.5},{"label":"one","probability":0.25,"distance":40.0}])");
+  } else if (type == "beckon::msg::World") {
+    v["objects"] = json::parse(R"([{"id":"box1","category":"box","attributes":[{"key":"colour","value":"red"}],"position":{"x":1.5,"y":-0.25,"z":0.0},"extent":{"x":0.2,"y":0.2,"z":0.2}}])");
+    v["removed"] = json::parse(R"(["chair2"])");
+  } else if (type == "beckon::msg::Clarification") {
+    v["candidates"] = json::parse(R"(["box1","box2"])");
   } else if (type == "beckon::msg::Health") {
     v["rejected"] = Json(4294967295LL);  // uint32 max
     v["heartbeat"] = Json(9007199254740993LL);
@@ -213,7 +218,7 @@ bool first_real(Json& v, std::vector<Json*>& path) {
 
 TEST(Codec, RegistryIsComplete) {
   const auto& types = all_types();
-  EXPECT_EQ(types.size(), 28u);
+  EXPECT_EQ(types.size(), 30u);
   std::set<std::string_view> names;
   for (const TypeSupport* t : types) {
     EXPECT_TRUE(names.insert(t->name).second) << "twice: " << t->name;

@@ -73,6 +73,8 @@ BECKON_MSG_TRAITS(beckon_msg_Gesture, "beckon::msg::Gesture");
 BECKON_MSG_TRAITS(beckon_msg_Pointing, "beckon::msg::Pointing");
 BECKON_MSG_TRAITS(beckon_msg_HandZones, "beckon::msg::HandZones");
 BECKON_MSG_TRAITS(beckon_msg_HandPose, "beckon::msg::HandPose");
+BECKON_MSG_TRAITS(beckon_msg_World, "beckon::msg::World");
+BECKON_MSG_TRAITS(beckon_msg_Clarification, "beckon::msg::Clarification");
 BECKON_MSG_TRAITS(beckon_msg_Ping, "beckon::msg::Ping");
 #undef BECKON_MSG_TRAITS
 
@@ -210,6 +212,8 @@ inline Sample<beckon_msg_Intent> intent_for(const beckon_msg_Utterance& utteranc
          modality.empty() ? std::vector<std::string>{} : std::vector<std::string>{std::string(modality)});
   assign(intent->source, source);
   assign(intent->text, str(utterance.text));
+  intent->speech_start_ns = utterance.speech_start_ns;
+  intent->speech_end_ns = utterance.speech_end_ns;
   return intent;
 }
 
