@@ -89,3 +89,10 @@ if(TARGET beckon_handpose AND TARGET beckon_handsynth)
   target_compile_options(handpose_bench PRIVATE ${BECKON_WARNINGS})
   set_target_properties(handpose_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()
+
+# Deictic grounding with 1000 objects: end of utterance -> grounded intent next to computing it
+# all at the end: `build/bench/grounding_bench`.
+add_executable(grounding_bench grounding_bench.cpp)
+target_link_libraries(grounding_bench PRIVATE beckon::deixis benchmark::benchmark)
+target_compile_options(grounding_bench PRIVATE ${BECKON_WARNINGS})
+set_target_properties(grounding_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

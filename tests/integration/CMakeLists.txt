@@ -11,6 +11,7 @@ add_executable(beckon_integration_tests
   conformance_test.cpp
   grammar_cli_test.cpp
   pointing_eval_test.cpp
+  deictic_scenario_test.cpp
   speech_eval_test.cpp
   gesture_test.cpp
   turtlebot_test.cpp
@@ -58,7 +59,7 @@ list(JOIN bundled_files ":" bundled_path)
 # speech ones decode with pocketsphinx (label speech, long timeouts: the shared-recordings
 # scenario takes minutes), the whole conformance sweep (label conformance), and the rest.
 set(integration_env "${BECKON_TEST_ENV};BECKON_ITEST_BUNDLED_LIBS=${bundled_path}")
-set(speech_cases "EvalSpeech.ScoresRecordingsAndNamesEveryBadFile:SpeechDeployment.*:TurtleBotSim.*:Scenarios.*:Scitos.TheSpokenAndTypedDemoSessionRuns")
+set(speech_cases "EvalSpeech.ScoresRecordingsAndNamesEveryBadFile:SpeechDeployment.*:TurtleBotSim.*:Scenarios.*:Scitos.TheSpokenAndTypedDemoSessionRuns:DeicticScenario.*")
 set(conformance_cases "Conformance.EveryBundledLibraryAndListedTypePasses")
 beckon_discover(beckon_integration_tests LIST integration_speech PREFIX integration FILTER "${speech_cases}"
   TIMEOUT 900 LABELS integration speech ENVIRONMENT ${integration_env})
@@ -69,7 +70,7 @@ beckon_discover(beckon_integration_tests LIST integration_other PREFIX integrati
 
 # The conformance kit: every bundled type by name, the way a user certifies an installed plugin.
 foreach(type text.console audio.file audio.alsa intent.keywords intent.grammar speech.pocketsphinx backend.diffdrive_sim backend.turtlebot output.espeak audio.direction skeleton.file replay.file gesture.dtw gesture.pointing skeleton.openni2 fusion.integrator
-    fusion.interpreter backend.scitos backend.navigation_sim fusion.handsequence)
+    fusion.interpreter backend.scitos backend.navigation_sim fusion.handsequence world.objects fusion.grounding)
   add_test(NAME conformance.${type} COMMAND beckon check ${type})
   set_tests_properties(conformance.${type} PROPERTIES
     ENVIRONMENT "${BECKON_TEST_ENV}" LABELS "integration;conformance" TIMEOUT 120)

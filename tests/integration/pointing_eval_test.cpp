@@ -31,6 +31,17 @@ TEST(PointingEval, GroundsRealPointingAmongCandidatesAndSpeechHelps) {
   EXPECT_GT(*number_at(both, "accuracy"), *number_at(gesture, "accuracy"))
       << "a spoken colour helps";
   EXPECT_LT(*number_at(both, "clarifications"), *number_at(gesture, "clarifications"));
+  // The bias and sigma fitted on the other participants (leave one out) take out the people's
+  // systematic offset: sharper probabilities, so far fewer questions, and no fewer right.
+  const Json fitted = run({"--speech", "--fit", "bias"});
+  EXPECT_LT(*number_at(fitted, "sigma_deg"), 20) << "the eye-fingertip ray is sharper than 29 deg";
+  EXPECT_LT(*number_at(fitted, "clarifications"), *number_at(both, "clarifications") / 2);
+  EXPECT_GE(*number_at(fitted, "accuracy"), *number_at(both, "accuracy") - 0.01);
+  EXPECT_TRUE(number_at(fitted, "correct_without_asking"));
+  // Bad options are refused.
+  const RunResult bad =
+      beckon({"eval", "pointing", "--data", kVrPointing.string(), "--ray", "nose"}, dir);
+  EXPECT_EQ(bad.exit.code, 2) << bad.err;
 }
 
 TEST(PointingEval, AFolderWithoutTrialsIsNamed) {

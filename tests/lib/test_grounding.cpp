@@ -118,6 +118,8 @@ TEST(Grounding, ThatOnePicksWhatWasPointedAt) {
   EXPECT_EQ(g.target, "box_blue");
   EXPECT_NEAR(g.probability, 1.0, 1e-12) << "only box_blue passed the 0.3 s threshold";
   EXPECT_DOUBLE_EQ(g.point.y, -1.0);
+  EXPECT_TRUE(g.by_pointing);
+  EXPECT_FALSE(ground_in_room({{"colour", "red"}}, {}).by_pointing) << "the words alone";
 }
 
 TEST(Grounding, ThisWithTwoObjectsPointedAtAboutEquallyAsks) {

@@ -155,4 +155,5 @@ if(TARGET gesture_handpose)
 endif()
 # world.objects and fusion.grounding on the bus (issue 14): grounded commands, questions, answers.
 beckon_unit_test(unit_grounding_plugin 197 test_grounding_plugin.cpp)
+target_link_libraries(unit_grounding_plugin PRIVATE beckon::deixis)
 add_dependencies(unit_grounding_plugin fusion_grounding world_objects)

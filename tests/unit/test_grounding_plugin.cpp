@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 
+#include "beckon/deixis/world_msgs.hpp"
 #include "plugin_test.hpp"
 
 namespace beckon::test {
@@ -46,19 +48,19 @@ class GroundingPlugin : public PluginTest {
     return o;
   }
 
+  // fusion.grounding alone; the test is its input, and publishes the world (latched) as
+  // world.objects or a detector would.
   std::unique_ptr<host::Runtime> make(const std::string& params = "{}", const char* world = kRoom) {
-    const std::string file = dir_.write("room.yaml", world).string();
-    auto rt = runtime(instance("world", "world.objects", "{file: " + file + ", watch_period: 0}",
-                               {{"world", t_world_}, {"updates", t_updates_}}) +
-                          instance("ground", "fusion.grounding", params,
-                                   {{"intent", t_intent_},
-                                    {"skeleton", t_skeleton_},
-                                    {"world", t_world_},
-                                    {"odom", t_odom_},
-                                    {"command", t_command_},
-                                    {"say", t_say_},
-                                    {"dialogue", t_dialogue_},
-                                    {"goal", t_goal_}}),
+    world_yaml_ = world;
+    auto rt = runtime(instance("ground", "fusion.grounding", params,
+                               {{"intent", t_intent_},
+                                {"skeleton", t_skeleton_},
+                                {"world", t_world_},
+                                {"odom", t_odom_},
+                                {"command", t_command_},
+                                {"say", t_say_},
+                                {"dialogue", t_dialogue_},
+                                {"goal", t_goal_}}),
                       "replay", lossless({t_intent_, t_skeleton_, t_command_, t_say_, t_odom_}),
                       verbose());
     commands_ = lossless_reader<beckon_msg_Intent>(*rt, t_command_, BECKON_QOS_COMMAND);
@@ -80,6 +82,12 @@ class GroundingPlugin : public PluginTest {
                                                                reliable(BECKON_QOS_COMMAND).get());
     odom_ = std::make_unique<TestWriter<nav_msgs_msg_dds__Odometry_>>(
         rt.participant(), t_odom_, reliable(BECKON_QOS_SENSOR).get());
+    world_ = std::make_unique<TestWriter<beckon_msg_World>>(rt.participant(), t_world_,
+                                                            host::make_qos(BECKON_QOS_STATE).get());
+    ASSERT_TRUE(world_->wait_for_readers(1));
+    Sample<beckon_msg_World> w;
+    deixis::fill(*w, deixis::parse_world(world_yaml_, "room.yaml"), 1);
+    ASSERT_TRUE(world_->write(*w));
     ASSERT_TRUE(skeletons_->wait_for_readers(1));
     ASSERT_TRUE(intents_->wait_for_readers(1));
     ASSERT_TRUE(odom_->wait_for_readers(1));
@@ -202,6 +210,8 @@ class GroundingPlugin : public PluginTest {
   std::unique_ptr<TestReader<std_msgs_msg_dds__String_>> says_;
   std::unique_ptr<TestReader<beckon_msg_Clarification>> dialogue_;
   std::unique_ptr<TestWriter<beckon_msg_Skeleton>> skeletons_;
+  std::unique_ptr<TestWriter<beckon_msg_World>> world_;
+  std::string world_yaml_;
   std::unique_ptr<TestWriter<beckon_msg_Intent>> intents_;
   std::unique_ptr<TestWriter<nav_msgs_msg_dds__Odometry_>> odom_;
   std::vector<Said> sent_;
@@ -324,7 +334,7 @@ TEST_F(GroundingPlugin, NanJointsAreRejectedAndStopPassesThrough) {
   EXPECT_EQ(status_of(*rt, "ground").rejected, 5u);
 }
 
-TEST_F(GroundingPlugin, AnEmptyWorldGroundsNothingAndABadWorldFileNamesItsLine) {
+TEST_F(GroundingPlugin, AnEmptyWorldGroundsNothing) {
   auto rt = make("{}", "objects: []\n");
   ASSERT_TRUE(rt->start()) << status_of(*rt, "ground").error;
   open(*rt);
@@ -334,7 +344,105 @@ TEST_F(GroundingPlugin, AnEmptyWorldGroundsNothingAndABadWorldFileNamesItsLine) 
   rt->stop();
   EXPECT_TRUE(sent_.empty());
   EXPECT_EQ(spoken_.back(), "I cannot tell what you mean: nothing is near where you point.");
-  auto bad = make("{}", "objects:\n  - {id: a, class: box, position: [1, 2]}\n");
+}
+
+// world.objects: the file's world latched, a detector's updates, a changed file, bad input.
+class WorldObjectsPlugin : public PluginTest {
+ protected:
+  void SetUp() override { load_bundled("world_objects"); }
+
+  std::unique_ptr<host::Runtime> make(const std::string& world_file_text, double watch = 0) {
+    file_ = dir_.write("room.yaml", world_file_text);
+    // world.objects reports its input finished at once (a world is no stream): a linger keeps
+    // the deployment up while the test sends updates.
+    auto rt = std::make_unique<host::Runtime>(
+        deployment(
+            instance("world", "world.objects",
+                     "{file: " + file_.string() + ", watch_period: " + std::to_string(watch) + "}",
+                     {{"world", t_world_}, {"updates", t_updates_}}),
+            "realtime", lossless({t_updates_}), 600),
+        quiet());
+    worlds_ = lossless_reader<beckon_msg_World>(*rt, t_world_, BECKON_QOS_STATE);
+    return rt;
+  }
+  // The newest world published, once its revision reaches `revision`.
+  bool wait_for_revision(host::Runtime& rt, std::uint64_t revision) {
+    return spin_until(rt, [&] {
+      worlds_->take([&](const beckon_msg_World& w) {
+        latest_ = deixis::objects_of(w);
+        revision_ = w.revision;
+        frame_ = std::string(str(w.header.frame_id_));
+      });
+      return revision_ && *revision_ >= revision;
+    });
+  }
+  const deixis::Object* find(const std::string& id) const {
+    for (const auto& o : latest_)
+      if (o.id == id) return &o;
+    return nullptr;
+  }
+
+  const std::string t_world_ = unique_topic("world"), t_updates_ = unique_topic("updates");
+  fs::path file_;
+  std::unique_ptr<TestReader<beckon_msg_World>> worlds_;
+  std::vector<deixis::Object> latest_;
+  std::optional<std::uint64_t> revision_;
+  std::string frame_;
+};
+
+TEST_F(WorldObjectsPlugin, PublishesTheFileLatchedAndAppliesUpdates) {
+  auto rt = make(kRoom);
+  ASSERT_TRUE(rt->start()) << status_of(*rt, "world").error;
+  ASSERT_TRUE(wait_for_revision(*rt, 0));
+  EXPECT_EQ(frame_, "map");
+  ASSERT_EQ(latest_.size(), 5u);
+  EXPECT_EQ(find("box_red")->attributes.at("colour"), "red");
+  // A detector moves a chair, adds a lamp, removes a box, and sends one object with no class.
+  const host::QosPtr q = host::make_qos(BECKON_QOS_COMMAND);
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  TestWriter<beckon_msg_World> updates(rt->participant(), t_updates_, q.get());
+  ASSERT_TRUE(updates.wait_for_readers(1));
+  deixis::World change;
+  change.objects = {{"chair_b", "chair", {}, {-4, 0, 0.4}, {}},
+                    {"lamp", "lamp", {{"colour", "white"}}, {1, 1, 1}, {0.1, 0.1, 0.3}},
+                    {"ghost", "", {}, {0, 0, 0}, {}}};
+  Sample<beckon_msg_World> u;
+  deixis::fill(*u, change, 1);
+  assign(u->removed, std::vector<std::string>{"box_blue"});
+  ASSERT_TRUE(updates.write(*u));
+  ASSERT_TRUE(wait_for_revision(*rt, 1));
+  rt->stop();
+  EXPECT_EQ(latest_.size(), 5u) << "+lamp -box_blue";
+  EXPECT_DOUBLE_EQ(find("chair_b")->position.x, -4.0);
+  ASSERT_NE(find("lamp"), nullptr);
+  EXPECT_EQ(find("box_blue"), nullptr);
+  EXPECT_EQ(find("ghost"), nullptr);
+  EXPECT_EQ(status_of(*rt, "world").rejected, 1u) << "the object without a class";
+}
+
+TEST_F(WorldObjectsPlugin, AChangedFileIsReadAgainAndABadOneLeavesTheWorldAsItWas) {
+  auto rt = make(kRoom, 0.05);
+  ASSERT_TRUE(rt->start()) << status_of(*rt, "world").error;
+  ASSERT_TRUE(wait_for_revision(*rt, 0));
+  const auto rewrite = [&](const std::string& text) {
+    const fs::path next = file_.string() + ".new";
+    std::ofstream(next) << text;
+    fs::last_write_time(next, fs::last_write_time(file_) + std::chrono::seconds(2));
+    fs::rename(next, file_);
+  };
+  rewrite("frame: map\nobjects:\n  - {id: only, class: box, position: [1, 0, 0]}\n");
+  ASSERT_TRUE(wait_for_revision(*rt, 1));
+  ASSERT_EQ(latest_.size(), 1u);
+  EXPECT_EQ(latest_.front().id, "only");
+  rewrite("objects:\n  - {id: a, class: box, position: [1, 2]}\n");
+  for (int i = 0; i < 40; ++i) rt->spin(0.01);
+  EXPECT_EQ(status_of(*rt, "world").state, host::State::active) << "the plugin stays up";
+  rt->stop();
+  EXPECT_EQ(*revision_, 1u) << "a bad file publishes nothing";
+}
+
+TEST_F(WorldObjectsPlugin, ABadWorldFileIsRefusedAtConfigureWithItsLine) {
+  auto bad = make("objects:\n  - {id: a, class: box, position: [1, 2]}\n");
   const std::string error = start_error(*bad);
   EXPECT_NE(error.find("room.yaml:2:35: error: object 'a': position must be three finite numbers"),
             std::string::npos)

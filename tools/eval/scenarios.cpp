@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "beckon/json.hpp"
+#include "beckon/deixis/world.hpp"
 #include "beckon/plot/path.hpp"
 #include "eval.hpp"
 #include "scenario.hpp"
@@ -166,7 +167,11 @@ void draw_path(const Result& r, const fs::path& png, const std::string& title) {
   }
   try {
     fs::create_directories(png.parent_path());
-    plot::write_path_png(png.string(), title, path, markers);
+    std::vector<plot::PathObject> objects;
+    if (!r.scenario->world.empty())
+      for (const deixis::Object& o : deixis::load_world(r.scenario->world).objects)
+        objects.push_back({o.position.x, o.position.y, o.extent.x, o.extent.y, o.id});
+    plot::write_path_png(png.string(), title, path, markers, nullptr, objects);
   } catch (const std::exception& e) {
     std::cerr << "beckon eval scenario: " << e.what() << "\n";
   }

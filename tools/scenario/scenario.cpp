@@ -101,7 +101,7 @@ std::vector<std::string> read_sets(const Where& w, const YAML::Node& set, const 
 }
 
 Event read_event(const Where& w, const YAML::Node& n, const fs::path& dir) {
-  check_keys(w, n, {"at", "say", "speech", "skeleton", "point", "hold", "gesture", "variant"}, "an event");
+  check_keys(w, n, {"at", "say", "speech", "skeleton", "point", "hold", "down", "gesture", "variant"}, "an event");
   Event e;
   e.where = w.at(n);
   if (!n["at"]) w.fail(n, "an event needs 'at' (seconds from the start of the case)");
@@ -128,6 +128,10 @@ Event read_event(const Where& w, const YAML::Node& n, const fs::path& dir) {
   if (const auto v = n["hold"]) {
     if (e.kind != Event::Kind::point) w.fail(v, "'hold' belongs to a point event");
     e.hold_s = number_of(w, v, "hold", 0, 30);
+  }
+  if (const auto v = n["down"]) {
+    if (e.kind != Event::Kind::point) w.fail(v, "'down' belongs to a point event");
+    e.down_deg = number_of(w, v, "down", -80, 80);
   }
   return e;
 }
@@ -213,7 +217,8 @@ Scenario read_scenario(const fs::path& file) {
                         std::to_string(e.mark.column + 1) + ": YAML: " + e.msg);
   }
   if (!root.IsMap()) throw ScenarioError(file.string() + ": a scenario is a YAML mapping (beckon-scenario: 1, ...)");
-  check_keys(w, root, {"beckon-scenario", "deployment", "inputs", "clock", "topics", "set", "tail", "cases"}, "a scenario");
+  check_keys(w, root, {"beckon-scenario", "deployment", "inputs", "clock", "topics", "set", "tail", "world", "cases"},
+             "a scenario");
   if (!root["beckon-scenario"] || root["beckon-scenario"].Scalar() != "1")
     throw ScenarioError(file.string() + ":1:1: a scenario starts with 'beckon-scenario: 1'");
   const fs::path dir = file.parent_path();
@@ -243,6 +248,7 @@ Scenario read_scenario(const fs::path& file) {
   }
   if (const auto set = root["set"]) s.set = read_sets(w, set, dir);
   if (const auto v = root["tail"]) s.tail_s = number_of(w, v, "tail", 0, 60);
+  if (const auto v = root["world"]) s.world = path_of(w, v, dir, "world");
   const YAML::Node cases = root["cases"];
   if (!cases || !cases.IsSequence() || cases.size() == 0) w.fail(root, "a scenario needs a list of 'cases'");
   std::set<std::string> names;
@@ -310,14 +316,14 @@ SkeletonFrame standing_pose() {
   return f;
 }
 
-SkeletonFrame pointing_pose(const SkeletonFrame& body, double angle_deg, double amount) {
+SkeletonFrame pointing_pose(const SkeletonFrame& body, double angle_deg, double amount, double down_deg) {
   using namespace skeleton;
   // A negative angle (to the sensor's left, +y) is pointed with the person's right arm.
   const bool right = angle_deg < 0;
   const MsrJoint shoulder = right ? right_shoulder : left_shoulder, elbow = right ? right_elbow : left_elbow,
                  wrist = right ? right_wrist : left_wrist, hand = right ? right_hand : left_hand;
-  const double a = angle_deg * std::numbers::pi / 180, down = 20 * std::numbers::pi / 180;
-  // angle = -atan2(v_y, v_x) on the ground (gesture.pointing), the arm 20 degrees below horizontal.
+  const double a = angle_deg * std::numbers::pi / 180, down = down_deg * std::numbers::pi / 180;
+  // angle = -atan2(v_y, v_x) on the ground (gesture.pointing), the arm down_deg below horizontal.
   const double px = std::cos(a) * std::cos(down), py = -std::sin(a) * std::cos(down), pz = -std::sin(down);
   const double t = std::clamp(amount, 0.0, 1.0);
   // Between hanging (0, 0, -1) and the pointing direction; normalised so the arm keeps its length.
@@ -485,7 +491,7 @@ std::vector<TimedFrame> point_frames(const Event& e, const SkeletonFrame& body) 
   for (int i = 0; i < count; ++i) {
     const double t = i / kSkeletonRate;
     const double amount = t < kRaise ? t / kRaise : t > kRaise + e.hold_s ? (total - t) / kRaise : 1.0;
-    out.push_back({t, pointing_pose(body, e.angle_deg, amount), "", "", false});
+    out.push_back({t, pointing_pose(body, e.angle_deg, amount, e.down_deg), "", "", false});
   }
   out.push_back({count / kSkeletonRate, body, "", "", false});  // back in the pose it started from
   return out;

@@ -39,6 +39,7 @@ struct Event {
   std::filesystem::path file;       // speech: audio file; skeleton: MSR Action3D clip or recording
   double angle_deg = 0;             // point: seed 000's angle, negative = to the sensor's left
   double hold_s = 1.5;              // point: how long the arm is held
+  double down_deg = 20;             // point: the arm's angle below horizontal
   std::string gesture;              // gesture: a synthetic gesture's label (synthetic_gestures())
   int variant = 7;                  // gesture: which variation (templates are made from 0..4)
   std::string where;                // "file:line" of the event, for messages
@@ -90,6 +91,7 @@ struct Scenario {
   std::string odometry_topic = "rt/odom";
   std::vector<std::string> set;  // --set inst.param=value for every case
   double tail_s = 1.0;           // input after the last event (silence, the person standing)
+  std::filesystem::path world;   // a world file (world.objects) whose objects the path plots show
   std::vector<Case> cases;
 };
 
@@ -111,7 +113,8 @@ inline constexpr double kSkeletonRate = 15;  // frames per second, as MSR Action
 skeleton::SkeletonFrame standing_pose();
 // `body` pointing with the arm on the side of the angle (its own left arm for a positive angle,
 // to the sensor's right), 20 degrees below horizontal; `amount` 0..1 moves from rest to pointing.
-skeleton::SkeletonFrame pointing_pose(const skeleton::SkeletonFrame& body, double angle_deg, double amount);
+skeleton::SkeletonFrame pointing_pose(const skeleton::SkeletonFrame& body, double angle_deg, double amount,
+                                      double down_deg = 20);
 
 // Arm gestures made from kinematics, for machines without recorded clips: labels as MSR Action3D
 // names them (high_arm_wave, forward_punch, horizontal_arm_wave, side_boxing), so fusion's default

@@ -199,6 +199,7 @@ Grounding ground(const Referent& words, const World& world,
     g.outcome = Outcome::place;
     g.point = *floor;
     g.probability = 1;
+    g.by_pointing = true;
     return g;
   }
 
@@ -206,7 +207,11 @@ Grounding ground(const Referent& words, const World& world,
     std::vector<std::string> both;
     for (const auto& id : pointed)
       if (std::find(worded.begin(), worded.end(), id) != worded.end()) both.push_back(id);
-    if (!both.empty()) return pick(world, both, interest, options);
+    if (!both.empty()) {
+      Grounding g = pick(world, both, interest, options);
+      g.by_pointing = true;
+      return g;
+    }
     if (worded.empty()) return nothing("nothing here is a " + described(words));
     // The words name something other than what is pointed at: ask between the two.
     const std::string said = by_interest(worded, interest).front();

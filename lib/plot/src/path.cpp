@@ -116,7 +116,7 @@ void heading_arrow(cv::Mat& image, cv::Point from, double yaw, const cv::Scalar&
 
 void write_path_png(const std::string& file, const std::string& title,
                     const std::vector<PathPose>& path, const std::vector<PathMarker>& markers,
-                    const PathMap* map) {
+                    const PathMap* map, const std::vector<PathObject>& objects) {
   if (path.empty())
     throw std::runtime_error("cannot write the plot " + file + ": the path is empty");
   std::vector<PathPose> poses;
@@ -137,6 +137,11 @@ void write_path_png(const std::string& file, const std::string& title,
     extend({map->origin_x, map->origin_y, 0});
     extend({map->origin_x + map->width * map->resolution, map->origin_y + map->height * map->resolution, 0});
   }
+  for (const PathObject& o : objects)
+    if (std::isfinite(o.x) && std::isfinite(o.y)) {
+      extend({o.x - o.half_x - 0.3, o.y - o.half_y - 0.3, 0});
+      extend({o.x + o.half_x + 0.3, o.y + o.half_y + 0.3, 0});
+    }
   const double span = std::max({x1 - x0, y1 - y0, 2.0});
   const double scale = (side - 2 * pad) / span;  // pixels per metre
   const double cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, half = side / 2.0 / scale;
@@ -198,6 +203,19 @@ void write_path_png(const std::string& file, const std::string& title,
     cv::Mat rotated;
     cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
     rotated.copyTo(image(cv::Rect(4, plot_top + side / 2 - 30, 20, 60)));
+  }
+
+  // The world's objects: footprints with their names, under the path.
+  for (const PathObject& o : objects) {
+    if (!std::isfinite(o.x) || !std::isfinite(o.y)) continue;
+    const double hx = std::max(o.half_x, 0.05), hy = std::max(o.half_y, 0.05);
+    const cv::Scalar object_colour(60, 60, 160);
+    cv::rectangle(plot, cv::Rect(to_px(o.x - hx, o.y + hy), to_px(o.x + hx, o.y - hy)), object_colour, 2,
+                  cv::LINE_AA);
+    const std::string name = ascii(o.label);
+    const cv::Point below = to_px(o.x, o.y - hy);
+    cv::putText(plot, name, {below.x - text_width(name, 0.4) / 2, below.y + 16}, font, 0.4, object_colour, 1,
+                cv::LINE_AA);
   }
 
   // `ink` remembers what is drawn so that marker discs can keep clear of it.

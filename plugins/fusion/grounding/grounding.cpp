@@ -145,6 +145,9 @@ class FusionGrounding : public beckon::Plugin {
             beckon::reads<nav_msgs_msg_dds__Odometry_>(
                 "odom", "rt/odom", Qos::sensor,
                 "robot pose in the world frame, for angle and distance to the target"),
+            beckon::reads<beckon_msg_SpeakingState>(
+                "speaking", "beckon/speaking", Qos::state,
+                "while the robot speaks (output.espeak) the answer's time does not run"),
             beckon::writes<beckon_msg_Intent>("command", "beckon/command", Qos::command,
                                               "grounded commands (target, x, y, z, probability)"),
             beckon::writes<geometry_msgs_msg_dds__PoseStamped_>(
@@ -191,6 +194,14 @@ class FusionGrounding : public beckon::Plugin {
     subscribe<beckon_msg_Skeleton>("skeleton",
                                    [this](const beckon_msg_Skeleton& s) { on_skeleton(s); });
     subscribe<beckon_msg_Intent>("intent", [this](const beckon_msg_Intent& i) { on_intent(i); });
+    subscribe<beckon_msg_SpeakingState>("speaking", [this](const beckon_msg_SpeakingState& s) {
+      // The person answers once the question has been heard: the time runs from its end.
+      if (!pending_) return;
+      if (s.speaking)
+        timeout_ = {};
+      else
+        start_answer_time();
+    });
   }
 
   void on_activate() override { publish_state("idle", {}, {}, "", "", ""); }
@@ -378,6 +389,10 @@ class FusionGrounding : public beckon::Plugin {
     pending_ = Pending{c, candidates, dx::Interest(0.5)};
     say(question);
     publish_state("asking", question, candidates, "", reason, c.text);
+    start_answer_time();
+  }
+
+  void start_answer_time() {
     timeout_ = after(answer_timeout_, [this] {
       if (!pending_) return;
       say("I did not get which one, so I do nothing. Please say it again.");
@@ -469,10 +484,9 @@ class FusionGrounding : public beckon::Plugin {
     Command out = c;
     out.slots = slots;
     out.confidence = c.confidence * g.probability;
-    if (std::find(out.modalities.begin(), out.modalities.end(), "gesture") ==
-            out.modalities.end() &&
-        g.probability < 1.0)
-      out.modalities.push_back("gesture");
+    if (g.by_pointing &&
+        std::find(out.modalities.begin(), out.modalities.end(), "pointing") == out.modalities.end())
+      out.modalities.push_back("pointing");
     send(out, g);
     if (std::find(goal_actions_.begin(), goal_actions_.end(), c.action) != goal_actions_.end())
       send_goal(g);

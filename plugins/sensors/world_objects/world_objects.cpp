@@ -76,6 +76,8 @@ class WorldObjects : public beckon::Plugin {
 
   void on_activate() override {
     publish();
+    // The world is not a stream that ends: a deployment winds down when its other inputs do.
+    input_finished();
     if (!file_.empty() && watch_period_ > 0)
       watch_ = every(beckon::to_nanoseconds(watch_period_), [this] { check_file(); });
   }

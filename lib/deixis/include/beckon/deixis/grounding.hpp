@@ -52,6 +52,7 @@ struct Grounding {
   double probability = 0;               // object: its share of the candidates' interest
   std::vector<std::string> candidates;  // ask: the objects to ask between, best first
   std::string reason;                   // why it asked or found nothing; empty otherwise
+  bool by_pointing = false;             // the pointing chose it (not the words alone)
 };
 
 // Grounds the words among the world's objects. interest = seconds per object id gathered over
