@@ -3,7 +3,9 @@
 # scitos.gram (intent.grammar) to fusion.interpreter, which decides with the pose and the known
 # rooms; backend.scitos sends velocity, nav2 goals and RoboHead joints over ROS 2 topics;
 # backend.navigation_sim stands in for the robot and nav2 (A* on configs/maps/scitos-lab.yaml).
-# Replies are spoken by output.espeak (WAV files).
+# Replies are spoken by output.espeak (WAV files). "go there" / "go to that door" while pointing
+# (a skeleton clip or recording, SCITOS_SKELETON) are grounded by fusion.grounding in the floor's
+# objects (worlds/scitos-lab.yaml; the camera on the robot) before the interpreter hears them.
 #   bash tools/demo-scitos.sh                       # a spoken-and-typed session (README)
 #   SCITOS_COMMANDS=my-session.txt SCITOS_ROOMS=/tmp/rooms.yaml beckon run configs/scitos-sim.yaml
 # The rooms file (SCITOS_ROOMS) starts as the floor's rooms (maps/scitos-lab-rooms.yaml) and keeps
@@ -39,8 +41,22 @@ instances:
   - name: grammar
     plugin: intent.grammar
     params: {grammar: grammars/scitos.gram}
+  - name: camera
+    plugin: skeleton.file
+    params: {input: "${SCITOS_SKELETON:-}"}   # empty: no one points
+  - name: world
+    plugin: world.objects
+    params: {file: worlds/scitos-lab.yaml}
+  - name: grounding
+    plugin: fusion.grounding
+    params:
+      sensor_pose: [0.2, 0, 0, 0]   # the Kinect on the robot, 0.2 m ahead of its centre
+      sensor_on_robot: true
+      stop_short: 1.0
+    remap: {command: beckon/grounded_intent}   # the interpreter's input
   - name: interpreter
     plugin: fusion.interpreter
+    remap: {intent: beckon/grounded_intent}
     params:
       rooms: ${SCITOS_ROOMS:-/tmp/beckon-scitos-sim-rooms.yaml}   # learnt rooms are saved here
       initial_rooms: maps/scitos-lab-rooms.yaml                   # the floor's rooms, for a new file

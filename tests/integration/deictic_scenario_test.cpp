@@ -3,7 +3,7 @@
 // pointing -> fusion.grounding over world.objects -> backend.turtlebot -> rt/cmd_vel ->
 // backend.diffdrive_sim) drives to the object pointed at, asks when the words and the pointing
 // disagree and takes the spoken answer, and grounds the words alone; the path pictures show the
-// world's objects.
+// world's objects. The same on the Scitos.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -39,6 +39,21 @@ TEST(DeicticScenario, PointedWordedAndAnsweredTargetsAreDrivenTo) {
   const fs::path png = plots / "deictic" / "that-one.png";
   ASSERT_TRUE(fs::exists(png)) << "no path picture";
   EXPECT_GT(fs::file_size(png), 1000u);
+}
+
+// The Scitos G5: "go over there" while pointing at the corridor's floor and "go to that door"
+// while pointing at the office door, grounded before the interpreter, which sends the nav goal
+// that backend.navigation_sim drives to (the final poses are checked).
+TEST(DeicticScenario, TheScitosGoesWherePointedAndToThePointedDoor) {
+  TempDir dir;
+  const RunResult r = beckon(
+      {"eval", "scenario", (kSourceDir / "configs" / "scenarios" / "scitos-deictic.yaml").string(),
+       "--json", "--jobs", "2"},
+      dir, 600);
+  ASSERT_FALSE(r.timed_out) << r.description;
+  const Json report = json::parse(r.out);
+  EXPECT_EQ(r.exit.code, 0) << r.out << r.err;
+  EXPECT_EQ(number_at(report, "correct"), std::optional<double>(2)) << r.out;
 }
 
 }  // namespace

@@ -60,6 +60,35 @@ TEST(Interpreter, MoveNMetresIsTheCurrentPoseComposedWithTheStep) {
   EXPECT_NEAR(r.brain.interpret(cm, r.pose).goal.x, -0.5, 1e-12);
 }
 
+// "go to that door" grounded by fusion.grounding: its angle and distance from the robot (already
+// short of the object), or the point itself; without either, a question, and nothing moves.
+TEST(Interpreter, GoToAGroundedPointDrivesThereFacingIt) {
+  Robot r;
+  r.pose = {1, 2, kPi / 2};
+  Slots words = slots_of("go to that door");
+  EXPECT_EQ(words.at("action"), "go");
+  EXPECT_EQ(words.at("object"), "door");
+  EXPECT_EQ(slots_of("go there").at("deixis"), "there");
+  EXPECT_EQ(slots_of("the red one").at("action"), "answer");
+  words.merge(Slots{{"target", "door_lab"}, {"x", "4"}, {"y", "6"}, {"angle", "-36.87"}, {"distance", "4.5"}});
+  const Action door = r.brain.interpret(words, r.pose);
+  ASSERT_EQ(door.kind, Kind::goal) << door.reply;
+  // 36.87 degrees to the right of +y is the direction (0.6, 0.8): 4.5 m along it.
+  EXPECT_NEAR(door.goal.x, 1 + 4.5 * 0.6, 1e-4);
+  EXPECT_NEAR(door.goal.y, 2 + 4.5 * 0.8, 1e-4);
+  EXPECT_NEAR(door.goal.yaw, std::atan2(0.8, 0.6), 1e-4);
+  EXPECT_EQ(door.reply, "Going to the door");
+  const Action point = r.brain.interpret({{"action", "go"}, {"deixis", "there"}, {"x", "1"}, {"y", "5"}}, r.pose);
+  EXPECT_NEAR(point.goal.y, 5, 1e-12);
+  EXPECT_NEAR(point.goal.yaw, kPi / 2, 1e-12);
+  EXPECT_EQ(point.reply, "Going there");
+  const Action unknown = r.say("go there");  // not grounded: no point in its slots
+  EXPECT_EQ(unknown.kind, Kind::none);
+  EXPECT_TRUE(unknown.refused);
+  const Action far = r.brain.interpret({{"action", "go"}, {"x", "100"}, {"y", "2"}}, r.pose);
+  EXPECT_TRUE(far.refused) << far.reply;
+}
+
 TEST(Interpreter, AbsurdOrVagueMovesAreRefusedAndNothingMoves) {
   Robot r;
   for (const Slots& bad : {Slots{{"action", "move"}, {"distance", "25"}, {"direction", "forward"}},

@@ -42,6 +42,31 @@ Action reply(std::string text, bool refused = false) {
 
 }  // namespace
 
+// "go there" / "go to that door" once fusion.grounding found it: `angle` and `distance` from the
+// robot (already short of an object), else the point `x`, `y` itself. The robot ends facing it.
+Action Interpreter::go_to_point(const Slots& s, const Pose2D& pose) const {
+  const auto angle = number(s, "angle"), distance = number(s, "distance");
+  const auto x = number(s, "x"), y = number(s, "y");
+  Action a;
+  a.kind = Action::Kind::goal;
+  if (angle && distance) {
+    const double heading = geometry::wrap_radians(pose.yaw + geometry::radians(*angle));
+    a.goal = {pose.x + *distance * std::cos(heading), pose.y + *distance * std::sin(heading), heading};
+  } else if (x && y) {
+    a.goal = {*x, *y, std::atan2(*y - pose.y, *x - pose.x)};
+  } else {
+    return reply("Where should I go? Please point while you say it", true);
+  }
+  const double far = std::hypot(a.goal.x - pose.x, a.goal.y - pose.y);
+  if (!std::isfinite(far)) return reply("Where should I go? Please point while you say it", true);
+  if (far > config_.max_move)
+    return reply("I will not go " + metres(far) + " away; I go at most " + metres(config_.max_move), true);
+  const std::string object = get(s, "object");
+  a.reply = get(s, "target").empty() || object.empty() || object == "one" ? "Going there"
+                                                                          : "Going to the " + object;
+  return a;
+}
+
 Action Interpreter::move(const Slots& s, const Pose2D& pose) const {
   const std::string direction = get(s, "direction");
   double distance = 0;
@@ -147,6 +172,8 @@ Action Interpreter::decide(const Slots& s, const Pose2D& pose) {
     a.goal = {at->x, at->y, there ? pose.yaw : std::atan2(at->y - pose.y, at->x - pose.x)};
     a.room = room;
     a.reply = "Going to the " + rooms::spoken(room);
+  } else if (action == "go") {
+    a = go_to_point(s, pose);
   } else if (action == "label") {
     const std::string room = get(s, "room");
     try {

@@ -65,6 +65,7 @@ class Interpreter {
  private:
   Action decide(const Slots& s, const Pose2D& pose);
   Action move(const Slots& s, const Pose2D& pose) const;
+  Action go_to_point(const Slots& s, const Pose2D& pose) const;
   Config config_;
   rooms::RoomMap& rooms_;
   double speed_ = config_.cruise_speed;
