@@ -13,6 +13,7 @@
 
 #include "beckon/host/runtime.hpp"
 #include "beckon/skeleton/joints.hpp"
+#include "beckon/pointing/bodies.hpp"
 #include "beckon/pointing/pointing.hpp"
 #include "plugin_test.hpp"
 
@@ -772,3 +773,26 @@ TEST_F(GesturePointingPlugin, ElbowHandParameterAndBadParameters) {
     EXPECT_THROW(make(bad), host::ConfigError) << bad;
   }
 }
+
+namespace {
+
+// The per-body table of fusion.handsequence and fusion.grounding: a new id takes the place of the
+// body not heard from for longest.
+TEST(BodyTable, ANewBodyEvictsTheOneNotHeardFromForLongest) {
+  pt::BodyTable<int> bodies(2);
+  int made = 0;
+  const auto make = [&] { return ++made * 10; };
+  EXPECT_EQ(bodies.of("a", make), 10);
+  EXPECT_EQ(bodies.of("b", make), 20);
+  bodies.of("a", make) += 1;  // heard again: b is now the oldest
+  EXPECT_EQ(bodies.of("c", make), 30);
+  EXPECT_EQ(bodies.size(), 2u);
+  std::map<std::string, int> kept;
+  bodies.for_each([&](const std::string& id, int v) { kept[id] = v; });
+  EXPECT_EQ(kept, (std::map<std::string, int>{{"a", 11}, {"c", 30}}));
+  EXPECT_EQ(bodies.of("b", make), 40) << "b was forgotten: a fresh state";
+  bodies.clear();
+  EXPECT_EQ(bodies.size(), 0u);
+}
+
+}  // namespace

@@ -7,7 +7,6 @@
 #include "beckon/deixis/grounding.hpp"
 
 #include <cmath>
-#include <map>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -17,6 +16,7 @@
 #include "beckon/deixis/world_msgs.hpp"
 #include "beckon/geometry/ros.hpp"
 #include "beckon/plugin.hpp"
+#include "beckon/pointing/bodies.hpp"
 #include "beckon/pointing/body.hpp"
 #include "beckon/text/format.hpp"
 
@@ -222,10 +222,6 @@ class FusionGrounding : public beckon::Plugin {
     std::vector<std::string> candidates;
     dx::Interest pointing{0.5};  // interest over the candidates since the question
   };
-  struct Body {
-    dx::PointingHistory history;
-    std::uint64_t last_heard = 0;
-  };
 
   // --- inputs ---------------------------------------------------------------------------
   void on_world(const beckon_msg_World& w) {
@@ -268,8 +264,9 @@ class FusionGrounding : public beckon::Plugin {
     std::optional<Vec3> eyes;
     for (const pt::Joint* j : {&body.head, &body.neck})
       if (!eyes && j->usable(min_confidence_)) eyes = sensor.apply(j->position());
-    Body& b = body_of(std::string(beckon::str(s.body_id)));
-    b.history.add(t, ray, eyes, world_, options_, floor_z_);
+    dx::PointingHistory& history = bodies_.of(std::string(beckon::str(s.body_id)),
+                                              [] { return dx::PointingHistory(20, 0.5); });
+    history.add(t, ray, eyes, world_, options_, floor_z_);
     if (pending_) answer_by_pointing(t, ray);
   }
 
@@ -295,20 +292,6 @@ class FusionGrounding : public beckon::Plugin {
       default:
         return dx::fitted_ray(shoulder, elbow, wrist);
     }
-  }
-
-  Body& body_of(const std::string& id) {
-    if (const auto it = bodies_.find(id); it != bodies_.end()) {
-      it->second.last_heard = ++heard_;
-      return it->second;
-    }
-    if (bodies_.size() >= kMaxBodies) {
-      auto oldest = bodies_.begin();
-      for (auto b = bodies_.begin(); b != bodies_.end(); ++b)
-        if (b->second.last_heard < oldest->second.last_heard) oldest = b;
-      bodies_.erase(oldest);
-    }
-    return bodies_.emplace(id, Body{dx::PointingHistory(20, 0.5), ++heard_}).first->second;
   }
 
   void on_intent(const beckon_msg_Intent& intent) {
@@ -357,11 +340,11 @@ class FusionGrounding : public beckon::Plugin {
   // The body that pointed most in the window (the speaker, when only one does).
   dx::PointingHistory::Window window(double t0, double t1) const {
     dx::PointingHistory::Window best;
-    for (const auto& [id, body] : bodies_) {
-      dx::PointingHistory::Window w = body.history.between(t0, t1);
+    bodies_.for_each([&](const std::string&, const dx::PointingHistory& history) {
+      dx::PointingHistory::Window w = history.between(t0, t1);
       if (w.pointing_frames > best.pointing_frames || (best.frames == 0 && w.frames > 0))
         best = std::move(w);
-    }
+    });
     return best;
   }
 
@@ -559,8 +542,7 @@ class FusionGrounding : public beckon::Plugin {
   Placement sensor_;
   std::optional<Placement> robot_;
   dx::World world_;
-  std::map<std::string, Body> bodies_;
-  std::uint64_t heard_ = 0;
+  pt::BodyTable<dx::PointingHistory> bodies_{kMaxBodies};
   std::optional<Pending> pending_;
   beckon::Timer timeout_;
   beckon::Publisher<beckon_msg_Intent> command_;

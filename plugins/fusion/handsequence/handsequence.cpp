@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
-#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -14,6 +13,7 @@
 #include "beckon/handsequence/machine.hpp"
 #include "beckon/files/files.hpp"
 #include "beckon/plugin.hpp"
+#include "beckon/pointing/bodies.hpp"
 
 #ifndef BECKON_HANDSEQUENCE_DIRS
 #error "BECKON_HANDSEQUENCE_DIRS must name the folders of the shipped state machine"
@@ -121,11 +121,6 @@ class FusionHandsequence : public beckon::Plugin {
   void on_cleanup() override { bodies_.clear(); }
 
  private:
-  struct Body {
-    hs::Sequencer sequencer;
-    std::uint64_t last_heard = 0;
-  };
-
   void on_pose(const beckon_msg_HandPose& h) {
     const auto hand = beckon::pointing::parse_side(beckon::str(h.hand));
     if (!hand) {
@@ -137,9 +132,13 @@ class FusionHandsequence : public beckon::Plugin {
                                  ? std::string()
                                  : std::string(beckon::str(h.label));
     last_pose_ns_ = now_ns();
-    Body& body = body_of(std::string(beckon::str(h.body_id)));
+    hs::Sequencer& sequencer = bodies_.of(std::string(beckon::str(h.body_id)), [this] {
+      hs::Sequencer fresh(machine_);
+      if (!initial_state_.empty()) fresh.start_in(initial_state_);
+      return fresh;
+    });
     const double t = static_cast<double>(beckon::stamp_ns(h.header)) * 1e-9;
-    const auto event = body.sequencer.observe(t, *hand, pose, zone, h.position.z_);
+    const auto event = sequencer.observe(t, *hand, pose, zone, h.position.z_);
     if (!event) return;
     std::string sequence;
     for (const auto& p : event->sequence) sequence += (sequence.empty() ? "" : " ") + p;
@@ -158,26 +157,10 @@ class FusionHandsequence : public beckon::Plugin {
       log_warn("no hand pose for ", static_cast<double>(now_ns() - last_pose_ns_) * 1e-9,
                " s while '", current_, "': stopping the robot and locking the machine");
       send("stop", -1, "stale input");
-      for (auto& [id, body] : bodies_) body.sequencer.reset();
+      bodies_.for_each([](const std::string&, hs::Sequencer& sequencer) { sequencer.reset(); });
       return;
     }
     send(current_, -1, "keep-alive", /*quiet=*/true);
-  }
-
-  Body& body_of(const std::string& id) {
-    if (const auto it = bodies_.find(id); it != bodies_.end()) {
-      it->second.last_heard = ++heard_;
-      return it->second;
-    }
-    if (bodies_.size() >= kMaxBodies) {
-      auto oldest = bodies_.begin();
-      for (auto b = bodies_.begin(); b != bodies_.end(); ++b)
-        if (b->second.last_heard < oldest->second.last_heard) oldest = b;
-      bodies_.erase(oldest);
-    }
-    hs::Sequencer sequencer(machine_);
-    if (!initial_state_.empty()) sequencer.start_in(initial_state_);
-    return bodies_.emplace(id, Body{std::move(sequencer), ++heard_}).first->second;
   }
 
   void send(const std::string& action, int tilt_degrees, const std::string& why,
@@ -204,8 +187,7 @@ class FusionHandsequence : public beckon::Plugin {
   double min_confidence_ = 0;
   std::int64_t stale_after_ns_ = 400'000'000;
   beckon::nanoseconds keepalive_period_{100'000'000};
-  std::map<std::string, Body> bodies_;
-  std::uint64_t heard_ = 0;
+  beckon::pointing::BodyTable<hs::Sequencer> bodies_{kMaxBodies};
   std::int64_t last_pose_ns_ = 0;
   std::string current_;  // the last command sent
   beckon::Publisher<beckon_msg_Intent> command_;
