@@ -165,6 +165,11 @@ TEST(Grounding, TheBoxOnTheLeftIsLeftAsTheSpeakerSeesIt) {
   const Grounding behind =
       ground(said({{"object", "box"}, {"side", "left"}}), room(), {}, {}, Vec3{6, 0, 1.5}, {});
   EXPECT_EQ(behind.target, "box_blue");
+  // Nobody seen: left of whom? Nothing rather than a guess.
+  const Grounding nobody =
+      ground(said({{"object", "box"}, {"side", "left"}}), room(), {}, {}, std::nullopt, {});
+  EXPECT_EQ(nobody.outcome, Outcome::none);
+  EXPECT_EQ(nobody.reason, "no one seen to tell left from right");
 }
 
 TEST(Grounding, TheBoxOnTheLeftWhilePointingRightAsks) {

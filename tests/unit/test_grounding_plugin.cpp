@@ -4,6 +4,7 @@
 // input (NaN joints, no skeleton, a ray at the sky, an empty world).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -265,7 +266,11 @@ TEST_F(GroundingPlugin, TwoBoxesPointedAtEquallyAskAndPointingAgainAnswers) {
   intent(*rt, "pick", {{"deixis", "that"}, {"object", "box"}}, 10.1, 11.1, "pick up that box");
   ASSERT_TRUE(wait_for_state(*rt, "asking"));
   EXPECT_EQ(spoken_.back(), "Do you mean the red box or the blue box?");
-  point(*rt, 11.3, 13.0, red_);  // points again, at the red one
+  point(*rt, 11.3, 13.0, between_);  // the same gesture held on is not an answer
+  for (int i = 0; i < 20; ++i) rt->spin(0.002), collect();
+  EXPECT_TRUE(sent_.empty());
+  point(*rt, 13.1, 13.5, std::nullopt);  // the arm comes down ...
+  point(*rt, 13.6, 15.0, red_);          // ... and points again, at the red one
   ASSERT_TRUE(wait_for_command(*rt));
   rt->stop();
   EXPECT_EQ(sent_.front().action, "pick");
@@ -296,11 +301,17 @@ TEST_F(GroundingPlugin, WithoutASkeletonTheWordsAloneGroundOrItSaysWhy) {
   intent(*rt, "go", {{"deixis", "that"}, {"object", "one"}}, 12.0, 13.0, "go to that one");
   ASSERT_TRUE(wait_for_state(*rt, "gave_up"));
   EXPECT_EQ(spoken_.back(), "I cannot tell what you mean: no pointing to say which one.");
-  // The second chair is counted from the left.
-  intent(*rt, "go", {{"ordinal", "2"}, {"object", "chair"}}, 14.0, 15.0, "go to the second chair");
+  // Left of whom? Nobody seen and no robot pose: nothing rather than a guess.
+  intent(*rt, "go", {{"ordinal", "1"}, {"object", "chair"}}, 14.0, 15.0, "go to the first chair");
+  ASSERT_TRUE(wait_for_state(*rt, "gave_up"));
+  EXPECT_EQ(spoken_.back(), "I cannot tell what you mean: no one seen to tell left from right.");
+  // From the robot at the origin, turned to the chairs behind it (facing -x), the first from the
+  // left is at -y.
+  robot_at(*rt, 0, 0, 0);
+  intent(*rt, "go", {{"ordinal", "1"}, {"object", "chair"}}, 16.0, 17.0, "go to the first chair");
   ASSERT_TRUE(wait_for_command(*rt, 2));
   rt->stop();
-  EXPECT_EQ(slot_of(sent_[1], "target"), "chair_b");
+  EXPECT_EQ(slot_of(sent_[1], "target"), "chair_a");
 }
 
 TEST_F(GroundingPlugin, GoThereIsAFloorPointAndARayAtTheSkyIsNot) {
@@ -326,12 +337,55 @@ TEST_F(GroundingPlugin, NanJointsAreRejectedAndStopPassesThrough) {
   auto rt = make();
   ASSERT_TRUE(rt->start()) << status_of(*rt, "ground").error;
   open(*rt);
-  for (int i = 0; i < 5; ++i) frame(*rt, 10.0 + i / 30.0, blue_, /*nan=*/true);
-  intent(*rt, "stop", {}, 10.0, 10.3, "stop");
+  for (int i = 0; i < 30; ++i) frame(*rt, 10.0 + i / 30.0, blue_, /*nan=*/true);
+  // The NaN frames never reached the grounding: "that one" has no pointing to go by.
+  intent(*rt, "go", {{"deixis", "that"}, {"object", "one"}}, 10.1, 10.9, "go to that one");
+  ASSERT_TRUE(wait_for_state(*rt, "gave_up"));
+  EXPECT_EQ(spoken_.back(), "I cannot tell what you mean: no pointing to say which one.");
+  intent(*rt, "stop", {}, 11.0, 11.3, "stop");
   ASSERT_TRUE(wait_for_command(*rt));
   rt->stop();
+  EXPECT_EQ(sent_.size(), 1u);
   EXPECT_EQ(sent_.front().action, "stop");
-  EXPECT_EQ(status_of(*rt, "ground").rejected, 5u);
+  EXPECT_EQ(status_of(*rt, "ground").rejected, 30u);
+}
+
+// While it asks, another command drops the question (a later answer must not run the old command
+// after the newer one), and a stop goes on even when nothing else is passed through.
+TEST_F(GroundingPlugin, ANewCommandWhileAskingDropsTheQuestionAndStopAlwaysPasses) {
+  auto rt = make("{pass_through: false}");
+  ASSERT_TRUE(rt->start()) << status_of(*rt, "ground").error;
+  open(*rt);
+  point(*rt, 10.0, 11.2, between_);
+  intent(*rt, "go", {{"deixis", "that"}, {"object", "one"}}, 10.1, 11.1, "go to that one");
+  ASSERT_TRUE(wait_for_state(*rt, "asking"));
+  intent(*rt, "forward", {}, 11.5, 12.0, "go forward");
+  ASSERT_TRUE(wait_for_state(*rt, "gave_up"));
+  intent(*rt, "answer", {{"object", "one"}, {"colour", "red"}}, 12.5, 13.0, "the red one");
+  intent(*rt, "stop", {}, 13.5, 13.8, "stop");
+  ASSERT_TRUE(wait_for_command(*rt));
+  for (int i = 0; i < 20; ++i) rt->spin(0.002), collect();
+  rt->stop();
+  ASSERT_EQ(sent_.size(), 1u) << "neither 'go forward' (no pass-through) nor the old 'go'";
+  EXPECT_EQ(sent_.front().action, "stop");
+}
+
+// A camera on the robot with no robot pose yet: nobody's pointing counts (it would be placed at
+// the map's origin).
+TEST_F(GroundingPlugin, ACameraOnTheRobotWithoutAPoseIgnoresPointing) {
+  auto rt = make("{sensor_on_robot: true}");
+  ASSERT_TRUE(rt->start()) << status_of(*rt, "ground").error;
+  open(*rt);
+  point(*rt, 10.0, 11.2, blue_);
+  intent(*rt, "go", {{"deixis", "that"}, {"object", "one"}}, 10.1, 11.1, "go to that one");
+  ASSERT_TRUE(wait_for_state(*rt, "gave_up"));
+  EXPECT_TRUE(sent_.empty());
+  robot_at(*rt, 0, 0, 0);
+  point(*rt, 12.0, 13.2, blue_);
+  intent(*rt, "go", {{"deixis", "that"}, {"object", "one"}}, 12.1, 13.1, "go to that one");
+  ASSERT_TRUE(wait_for_command(*rt));
+  rt->stop();
+  EXPECT_EQ(slot_of(sent_.front(), "target"), "box_blue");
 }
 
 TEST_F(GroundingPlugin, AnEmptyWorldGroundsNothing) {
@@ -365,16 +419,19 @@ class WorldObjectsPlugin : public PluginTest {
     worlds_ = lossless_reader<beckon_msg_World>(*rt, t_world_, BECKON_QOS_STATE);
     return rt;
   }
-  // The newest world published, once its revision reaches `revision`.
-  bool wait_for_revision(host::Runtime& rt, std::uint64_t revision) {
-    return spin_until(rt, [&] {
+  // The newest world published, once its revision reaches `revision` (within timeout_s).
+  bool wait_for_revision(host::Runtime& rt, std::uint64_t revision, double timeout_s = 20) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < until) {
+      rt.spin(0.005);
       worlds_->take([&](const beckon_msg_World& w) {
         latest_ = deixis::objects_of(w);
         revision_ = w.revision;
         frame_ = std::string(str(w.header.frame_id_));
       });
-      return revision_ && *revision_ >= revision;
-    });
+      if (revision_ && *revision_ >= revision) return true;
+    }
+    return false;
   }
   const deixis::Object* find(const std::string& id) const {
     for (const auto& o : latest_)
@@ -435,10 +492,13 @@ TEST_F(WorldObjectsPlugin, AChangedFileIsReadAgainAndABadOneLeavesTheWorldAsItWa
   ASSERT_EQ(latest_.size(), 1u);
   EXPECT_EQ(latest_.front().id, "only");
   rewrite("objects:\n  - {id: a, class: box, position: [1, 2]}\n");
-  for (int i = 0; i < 40; ++i) rt->spin(0.01);
+  EXPECT_FALSE(wait_for_revision(*rt, 2, 0.5)) << "a bad file publishes nothing";
+  EXPECT_EQ(latest_.size(), 1u);
   EXPECT_EQ(status_of(*rt, "world").state, host::State::active) << "the plugin stays up";
+  rewrite("frame: map\nobjects:\n  - {id: fixed, class: box, position: [2, 0, 0]}\n");
+  ASSERT_TRUE(wait_for_revision(*rt, 2)) << "the mended file is read";
   rt->stop();
-  EXPECT_EQ(*revision_, 1u) << "a bad file publishes nothing";
+  EXPECT_EQ(latest_.front().id, "fixed");
 }
 
 TEST_F(WorldObjectsPlugin, ABadWorldFileIsRefusedAtConfigureWithItsLine) {

@@ -74,9 +74,10 @@ Vec3 corrected(const Vec3& direction, const Fit& fit) {
   return from_angles(az + plus(fit.azimuth), el + plus(fit.elevation));
 }
 
+// `start` is kept where the trials cannot fit (too few, or a degenerate spread).
 template <class Keep>
-Fit fit_trials(const std::vector<Trial>& trials, FitKind kind, Keep keep) {
-  Fit fit;
+Fit fit_trials(const std::vector<Trial>& trials, FitKind kind, const Fit& start, Keep keep) {
+  Fit fit = start;
   const std::size_t terms = kind == FitKind::linear ? 3 : 1;
   // Normal equations A c = b of the least squares, solved by Gaussian elimination (3 x 3 at most).
   std::array<std::array<double, 3>, 3> normal{};
@@ -94,15 +95,21 @@ Fit fit_trials(const std::vector<Trial>& trials, FitKind kind, Keep keep) {
     }
     ++n;
   }
-  if (n < static_cast<int>(terms)) return fit;
+  if (n < static_cast<int>(terms) + 1) return fit;
+  bool singular = false;
   const auto solve = [&](std::array<std::array<double, 3>, 3> a, std::array<double, 3> b) {
-    for (std::size_t k = 0; k < terms; ++k)
+    std::array<double, 3> c{};
+    for (std::size_t k = 0; k < terms; ++k) {
+      if (std::abs(a[k][k]) < 1e-12) {
+        singular = true;
+        return c;
+      }
       for (std::size_t i = k + 1; i < terms; ++i) {
         const double f = a[i][k] / a[k][k];
         for (std::size_t j = k; j < terms; ++j) a[i][j] -= f * a[k][j];
         b[i] -= f * b[k];
       }
-    std::array<double, 3> c{};
+    }
     for (std::size_t k = terms; k-- > 0;) {
       double v = b[k];
       for (std::size_t j = k + 1; j < terms; ++j) v -= a[k][j] * c[j];
@@ -110,8 +117,10 @@ Fit fit_trials(const std::vector<Trial>& trials, FitKind kind, Keep keep) {
     }
     return c;
   };
-  fit.azimuth = solve(normal, to_az);
-  fit.elevation = solve(normal, to_el);
+  const auto azimuth = solve(normal, to_az), elevation = solve(normal, to_el);
+  if (singular) return fit;
+  fit.azimuth = azimuth;
+  fit.elevation = elevation;
   double squared = 0;
   for (const Trial& t : trials) {
     if (!keep(t)) continue;
@@ -228,6 +237,11 @@ double percentile(std::vector<double> v, double q) {
 }
 
 int run_pointing(const PointingOptions& o) {
+  if (o.fit != "none" && (o.bias_azimuth_deg != 0 || o.bias_elevation_deg != 0)) {
+    std::cerr << "beckon eval pointing: --bias-azimuth and --bias-elevation are for --fit none "
+                 "(a fit finds its own)\n";
+    return cli::kBadInput;
+  }
   std::vector<Trial> trials;
   try {
     trials = read_trials(o.data, o.ray);
@@ -260,11 +274,12 @@ int run_pointing(const PointingOptions& o) {
   for (const Trial& t : trials)
     if (!fits.count(t.participant))
       fits[t.participant] =
-          kind == FitKind::none ? given : fit_trials(trials, kind, [&](const Trial& u) {
+          kind == FitKind::none ? given : fit_trials(trials, kind, given, [&](const Trial& u) {
             return u.participant != t.participant;
           });
-  const Fit everyone =
-      kind == FitKind::none ? given : fit_trials(trials, kind, [](const Trial&) { return true; });
+  const Fit everyone = kind == FitKind::none
+                           ? given
+                           : fit_trials(trials, kind, given, [](const Trial&) { return true; });
   std::vector<double> ms;
   std::map<int, std::pair<int, int>> per_participant;  // participant -> (n, correct)
   const double spread = o.spread_deg * std::numbers::pi / 180, step = spread / o.objects;

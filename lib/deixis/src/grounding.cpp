@@ -172,6 +172,9 @@ std::vector<const Object*> left_to_right(const World& world, const std::vector<s
 Grounding ground(const Referent& words, const World& world,
                  const std::map<std::string, double>& interest, const std::optional<Vec3>& floor,
                  const std::optional<Vec3>& viewpoint, const GroundingOptions& options) {
+  // Left, right and order depend on where the speaker stands: without a viewpoint, no guess.
+  if (!viewpoint && (words.side || words.ordinal > 0))
+    return nothing("no one seen to tell left from right");
   const Vec3 eye = viewpoint.value_or(Vec3{});
   // What the words pick out: class and attributes, then side or place in the order.
   std::vector<std::string> named;

@@ -7,6 +7,7 @@
 #include "beckon/deixis/grounding.hpp"
 
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -183,6 +184,8 @@ class FusionGrounding : public beckon::Plugin {
     bodies_.clear();
     robot_.reset();
     pending_.reset();
+    last_viewpoint_.reset();
+    warned_no_pose_ = robot_speaking_ = false;
 
     command_ = publisher<beckon_msg_Intent>("command");
     goal_ = publisher<geometry_msgs_msg_dds__PoseStamped_>("goal");
@@ -196,6 +199,7 @@ class FusionGrounding : public beckon::Plugin {
     subscribe<beckon_msg_Intent>("intent", [this](const beckon_msg_Intent& i) { on_intent(i); });
     subscribe<beckon_msg_SpeakingState>("speaking", [this](const beckon_msg_SpeakingState& s) {
       // The person answers once the question has been heard: the time runs from its end.
+      robot_speaking_ = s.speaking;
       if (!pending_) return;
       if (s.speaking)
         timeout_ = {};
@@ -217,10 +221,16 @@ class FusionGrounding : public beckon::Plugin {
     double confidence = 0;
     std::vector<std::string> modalities;
   };
+  // A fresh pointing that answers a question: it counts only once the arm was down after the
+  // question (the gesture that made the robot ask is not its answer), per person.
+  struct AnswerGesture {
+    bool lowered = false;
+    dx::Interest interest{0.5};  // over the candidates
+  };
   struct Pending {
     Command command;
     std::vector<std::string> candidates;
-    dx::Interest pointing{0.5};  // interest over the candidates since the question
+    std::map<std::string, AnswerGesture> gestures;  // by body id
   };
 
   // --- inputs ---------------------------------------------------------------------------
@@ -249,25 +259,32 @@ class FusionGrounding : public beckon::Plugin {
     robot_ = Placement{pose->x, pose->y, 0, pose->yaw};
   }
 
-  // The sensor's placement in the world now.
-  Placement sensor_in_world() const {
-    if (sensor_on_robot_) return robot_.value_or(Placement{}).then(sensor_);
-    return sensor_;
+  // The sensor's placement in the world now; unknown while a sensor on the robot has no pose.
+  std::optional<Placement> sensor_in_world() const {
+    if (!sensor_on_robot_) return sensor_;
+    if (!robot_) return std::nullopt;
+    return robot_->then(sensor_);
   }
 
   void on_skeleton(const beckon_msg_Skeleton& s) {
     const pt::Body body = pt::body_of(s);
     const double t = static_cast<double>(body.time_ns) * 1e-9;
-    const Placement sensor = sensor_in_world();
-    std::optional<dx::Ray> ray = pointing_ray(body);
-    if (ray) ray = dx::Ray{sensor.apply(ray->origin), sensor.rotate(ray->direction)};
+    const std::optional<Placement> sensor = sensor_in_world();
+    if (!sensor && !warned_no_pose_) {
+      log_warn("the camera is on the robot and there is no robot pose in frame ", world_.frame,
+               " yet: nobody's pointing counts until there is");
+      warned_no_pose_ = true;
+    }
+    std::optional<dx::Ray> ray = sensor ? pointing_ray(body) : std::nullopt;
+    if (ray) ray = dx::Ray{sensor->apply(ray->origin), sensor->rotate(ray->direction)};
     std::optional<Vec3> eyes;
     for (const pt::Joint* j : {&body.head, &body.neck})
-      if (!eyes && j->usable(min_confidence_)) eyes = sensor.apply(j->position());
-    dx::PointingHistory& history = bodies_.of(std::string(beckon::str(s.body_id)),
-                                              [] { return dx::PointingHistory(20, 0.5); });
+      if (sensor && !eyes && j->usable(min_confidence_)) eyes = sensor->apply(j->position());
+    if (eyes) last_viewpoint_ = eyes;
+    const std::string body_id(beckon::str(s.body_id));
+    dx::PointingHistory& history = bodies_.of(body_id, [] { return dx::PointingHistory(20, 0.5); });
     history.add(t, ray, eyes, world_, options_, floor_z_);
-    if (pending_) answer_by_pointing(t, ray);
+    if (pending_) answer_by_pointing(body_id, t, ray);
   }
 
   // The arm that points (extended and raised; the more raised when both do), as a ray.
@@ -299,21 +316,25 @@ class FusionGrounding : public beckon::Plugin {
               beckon::slots_of(intent.slots), intent.confidence,
               beckon::strings_of(intent.modalities)};
     const bool referring = refers(c.slots, attribute_keys_);
-    if (c.action == "stop" && pending_) finish("gave_up", "", "stopped", "");
-    if (pending_ && (referring || c.action == answer_action_)) {
+    if (pending_ && (referring || c.action == answer_action_) && c.action != "stop") {
       answer_by_words(intent, c);
       return;
     }
-    if (!referring) {
-      if (c.action == answer_action_) {
-        log_info("an answer with nothing asked: '", c.text, "'");
-      } else if (pass_through_) {
-        send(c, {});
-      }
+    if (c.action == answer_action_) {  // an answer, and nothing is asked (any more)
+      log_info("an answer with nothing asked: '", c.text, "'");
       return;
     }
+    if (!referring) {
+      // Another command while asking: the question's command is dropped, so an answer later
+      // cannot run it after this newer one.
+      if (pending_) finish("gave_up", "", "a new command: '" + c.text + "'", "");
+      if (pass_through_ || c.action == "stop") send(c, {});  // a stop always goes on
+      return;
+    }
+    if (pending_) finish("gave_up", "", "a new command: '" + c.text + "'", "");
     const auto [t0, t1] = word_times(intent);
-    const dx::PointingHistory::Window w = window(t0, t1);
+    dx::PointingHistory::Window w = window(t0, t1);
+    if (!w.viewpoint) w.viewpoint = viewpoint_fallback();
     const dx::Referent words = dx::referent_from_slots(c.slots, attribute_keys_);
     dx::Grounding g = dx::ground(words, world_, w.interest, w.floor, w.viewpoint, grounding_);
     if (g.outcome == dx::Outcome::none && w.pointing_frames > 0 &&
@@ -324,6 +345,14 @@ class FusionGrounding : public beckon::Plugin {
              g.reason.empty() ? "" : " (" + g.reason + ")", "; ", w.pointing_frames, " of ",
              w.frames, " frames pointing");
     act(c, g, w.viewpoint);
+  }
+
+  // Where left and right are judged from when nobody was seen during the words: the last person
+  // seen, else the robot (at a person's eye height); unknown otherwise.
+  std::optional<Vec3> viewpoint_fallback() const {
+    if (last_viewpoint_) return last_viewpoint_;
+    if (robot_) return Vec3{robot_->x, robot_->y, floor_z_ + 1.6};
+    return std::nullopt;
   }
 
   // When the words were said: speech has its times; typed words the typed_window before them.
@@ -369,7 +398,7 @@ class FusionGrounding : public beckon::Plugin {
            const std::optional<Vec3>& viewpoint) {
     const std::string question = dx::question_between(
         dx::distinguishing_names(world_, candidates, viewpoint.value_or(Vec3{})));
-    pending_ = Pending{c, candidates, dx::Interest(0.5)};
+    pending_ = Pending{c, candidates, {}};
     say(question);
     publish_state("asking", question, candidates, "", reason, c.text);
     start_answer_time();
@@ -385,7 +414,8 @@ class FusionGrounding : public beckon::Plugin {
 
   void answer_by_words(const beckon_msg_Intent& intent, const Command& answer) {
     const auto [t0, t1] = word_times(intent);
-    const dx::PointingHistory::Window w = window(t0, t1);
+    dx::PointingHistory::Window w = window(t0, t1);
+    if (!w.viewpoint) w.viewpoint = viewpoint_fallback();
     const dx::World among = candidates_world();
     const dx::Referent words = dx::referent_from_slots(answer.slots, attribute_keys_);
     const dx::Grounding g =
@@ -406,19 +436,23 @@ class FusionGrounding : public beckon::Plugin {
     }
   }
 
-  void answer_by_pointing(double t, const std::optional<dx::Ray>& ray) {
-    if (!ray) {
-      pending_->pointing.gap();
+  void answer_by_pointing(const std::string& body_id, double t, const std::optional<dx::Ray>& ray) {
+    if (pending_->gestures.size() >= kMaxBodies && !pending_->gestures.count(body_id)) return;
+    AnswerGesture& gesture = pending_->gestures[body_id];
+    if (!ray || robot_speaking_) {  // an arm down, or the question is still being said
+      gesture.lowered = gesture.lowered || !ray;
+      gesture.interest.gap();
       return;
     }
+    if (!gesture.lowered) return;
     const dx::World among = candidates_world();
     std::vector<std::string> ids;
     for (const auto& o : among.objects) ids.push_back(o.id);
-    pending_->pointing.add(t, ids, dx::culled_probabilities(*ray, among.objects, options_));
+    gesture.interest.add(t, ids, dx::culled_probabilities(*ray, among.objects, options_));
     dx::GroundingOptions strict = grounding_;
     strict.interest_threshold_s = answer_pointing_s_;
-    const dx::Grounding g = dx::ground(dx::Referent{}, among, pending_->pointing.all(),
-                                       std::nullopt, std::nullopt, strict);
+    const dx::Grounding g = dx::ground(dx::Referent{}, among, gesture.interest.all(), std::nullopt,
+                                       std::nullopt, strict);
     if (g.outcome == dx::Outcome::object) resolve(g, "pointing");
   }
 
@@ -538,7 +572,9 @@ class FusionGrounding : public beckon::Plugin {
   beckon::nanoseconds answer_timeout_{8'000'000'000};
   std::string answer_action_;
   std::vector<std::string> attribute_keys_, goal_actions_;
-  bool pass_through_ = true, sensor_on_robot_ = false;
+  bool pass_through_ = true, sensor_on_robot_ = false, warned_no_pose_ = false,
+       robot_speaking_ = false;
+  std::optional<Vec3> last_viewpoint_;
   Placement sensor_;
   std::optional<Placement> robot_;
   dx::World world_;

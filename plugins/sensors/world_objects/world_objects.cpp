@@ -92,16 +92,20 @@ class WorldObjects : public beckon::Plugin {
     }
   }
 
+  // A changed file is read until it reads well (one being written may be caught half-way; write
+  // it elsewhere and rename it over the old one to be sure); each refusal is logged once.
   void check_file() {
     const auto now = modified(file_);
     if (now == stamp_) return;
-    stamp_ = now;
     try {
       world_ = read(file_);
     } catch (const std::exception& e) {
-      log_error("the changed world file is refused, the world stays as it was: ", e.what());
+      if (now != refused_stamp_)
+        log_error("the changed world file is refused, the world stays as it was: ", e.what());
+      refused_stamp_ = now;
       return;
     }
+    stamp_ = now;
     log_info("world file changed: ", world_.objects.size(), " objects");
     publish();
   }
@@ -136,7 +140,7 @@ class WorldObjects : public beckon::Plugin {
   }
 
   fs::path file_;
-  std::optional<fs::file_time_type> stamp_;
+  std::optional<fs::file_time_type> stamp_, refused_stamp_;
   double watch_period_ = 1;
   dx::World world_;
   std::uint64_t revision_ = 0;

@@ -57,8 +57,8 @@ struct Grounding {
 
 // Grounds the words among the world's objects. interest = seconds per object id gathered over
 // the utterance (Interest::all()); floor = where the pointing met the floor, if it did;
-// viewpoint = the speaker (left, right and order are judged from there; the frame's origin when
-// unknown).
+// viewpoint = the speaker (left, right and order are judged from there; without one, words with
+// a side or an order ground nothing).
 Grounding ground(const Referent& words, const World& world,
                  const std::map<std::string, double>& interest, const std::optional<Vec3>& floor,
                  const std::optional<Vec3>& viewpoint, const GroundingOptions& options);
