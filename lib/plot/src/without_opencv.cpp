@@ -17,7 +17,7 @@ void write_confusion_png(const std::string& file, const std::string&, const std:
 }
 
 void write_path_png(const std::string& file, const std::string&, const std::vector<PathPose>&,
-                    const std::vector<PathMarker>&, const PathMap*) {
+                    const std::vector<PathMarker>&, const PathMap*, const std::vector<PathObject>&) {
   unavailable(file);
 }
 
