@@ -23,6 +23,14 @@ TEST(Format, FixedNeverWritesMinusZero) {
   EXPECT_EQ(fixed(-2, 0), "-2");
 }
 
+TEST(Format, DecimalDropsTrailingZeros) {
+  EXPECT_EQ(decimal(2.5, 3), "2.5");
+  EXPECT_EQ(decimal(3, 3), "3");
+  EXPECT_EQ(decimal(-18.4349, 2), "-18.43");
+  EXPECT_EQ(decimal(-0.0004, 3), "0");
+  EXPECT_EQ(decimal(120, 0), "120") << "no decimal point: the zeros are the number's";
+}
+
 TEST(Format, NearestNamesBestFirstAndNotTooFar) {
   EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
   const std::vector<std::string> types = {"backend.turtlebot", "backend.diffdrive_sim", "text.console"};

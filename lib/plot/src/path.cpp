@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "beckon/text/format.hpp"
+
 namespace beckon::plot {
 namespace {
 
@@ -50,14 +52,7 @@ std::string ascii(const std::string& text) {
 }
 
 // "0.25", "0.5", "1", "-2": no more decimals than the grid step needs.
-std::string metres(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.2f", v);
-  std::string s = text;
-  while (s.back() == '0') s.pop_back();
-  if (s.back() == '.') s.pop_back();
-  return s == "-0" ? "0" : s;
-}
+std::string metres(double v) { return text::decimal(v, 2); }
 
 int lines_in(double lo, double hi, double step) {
   return static_cast<int>(std::floor(hi / step) - std::ceil(lo / step)) + 1;

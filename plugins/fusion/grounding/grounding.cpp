@@ -41,16 +41,6 @@ bool refers(const beckon::Slots& slots, const std::vector<std::string>& attribut
   return false;
 }
 
-// A slot's number: fixed decimals without trailing zeros ("3", "-18.43", "2.662").
-std::string decimal(double v, int digits = 3) {
-  std::string text = beckon::text::fixed(v, digits);
-  if (text.find('.') != std::string::npos) {
-    while (text.back() == '0') text.pop_back();
-    if (text.back() == '.') text.pop_back();
-  }
-  return text;
-}
-
 // A rigid placement on the floor plane: the sensor in the world (or on the robot).
 struct Placement {
   double x = 0, y = 0, z = 0, yaw = 0;
@@ -485,18 +475,19 @@ class FusionGrounding : public beckon::Plugin {
     for (const auto& kv : c.slots)
       if (kv.first != "angle" && kv.first != "distance") slots.push_back(kv);
     if (g.outcome == dx::Outcome::object) slots.emplace_back("target", g.target);
-    slots.emplace_back("x", decimal(g.point.x));
-    slots.emplace_back("y", decimal(g.point.y));
-    slots.emplace_back("z", decimal(g.point.z));
+    slots.emplace_back("x", beckon::text::decimal(g.point.x, 3));
+    slots.emplace_back("y", beckon::text::decimal(g.point.y, 3));
+    slots.emplace_back("z", beckon::text::decimal(g.point.z, 3));
     slots.emplace_back("frame", world_.frame);
-    slots.emplace_back("probability", decimal(g.probability));
+    slots.emplace_back("probability", beckon::text::decimal(g.probability, 3));
     if (robot_) {
       // Where the robot must turn and how far it must drive to stop short of the target.
       const double dx = g.point.x - robot_->x, dy = g.point.y - robot_->y;
       const double angle = std::remainder(std::atan2(dy, dx) - robot_->yaw, 2 * std::numbers::pi);
       const double short_of = g.outcome == dx::Outcome::object ? stop_short_ : 0.0;
-      slots.emplace_back("angle", decimal(angle * 180 / std::numbers::pi, 2));
-      slots.emplace_back("distance", decimal(std::max(0.0, std::hypot(dx, dy) - short_of)));
+      slots.emplace_back("angle", beckon::text::decimal(angle * 180 / std::numbers::pi, 2));
+      slots.emplace_back("distance",
+                         beckon::text::decimal(std::max(0.0, std::hypot(dx, dy) - short_of), 3));
     }
     Command out = c;
     out.slots = slots;

@@ -10,6 +10,9 @@ namespace beckon::text {
 
 // Fixed decimals, and never "-0.000": fixed(-0.0004, 3) is "0.000".
 std::string fixed(double value, int decimals);
+// At most `decimals` decimals, without trailing zeros: decimal(2.50, 3) is "2.5", decimal(3, 3)
+// is "3", decimal(-0.0004, 3) is "0".
+std::string decimal(double value, int decimals);
 
 // Levenshtein distance, for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
